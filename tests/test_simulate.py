@@ -372,3 +372,22 @@ def test_rms_error_norm_is_accurate_on_a_smooth_problem():
     r = wc.simulate(scalar_dde(0.0, -1.0, 1.0), T, history=1.0, rtol=1e-10,
                     atol=1e-12, error_norm="rms")
     assert np.max(np.abs(r.states[0] - exact_minus_delayed(T))) < 1e-8
+
+
+def test_breakpoint_within_rounding_of_the_end_time():
+    # sums of these delays reach 3 - 4e-16: a landing there used to leave a
+    # step of a few ulps to t_end and stop with a step-size underflow
+    net = wc.consensus_network(
+        [(0, 1), (1, 2), (2, 0)],
+        delays={(0, 1): 0.4, (1, 0): 0.6, (1, 2): 0.45, (2, 1): 0.55,
+                (2, 0): 0.5, (0, 2): 0.65})
+    T = np.linspace(0, 3, 31)
+    runs = [net.simulate(T, [1.0, -0.5, 0.2], path="vectorised", rtol=1e-10,
+                         atol=1e-12, breakpoints=bp)
+            for bp in ("auto", "none")]
+    for r in runs:
+        assert r.success, r.message
+        assert r.time.size == T.size
+    # landing on the breakpoints or not: the same solution (the run that
+    # steps over the derivative jumps is the less accurate one)
+    assert np.max(np.abs(runs[0].outputs - runs[1].outputs)) < 1e-7

@@ -237,14 +237,18 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     # breakpoints: the static ones (derivative jumps propagated from t0) and,
     # for channels that jump (neutral systems), the jumps found on the way:
     # a jump of z_k at time b reaches w_k at b + tau_k
-    pending = [float(b) for b in breakpoints if t0 < b < t_end] + [t_end]
+    # a breakpoint within rounding of t_end would leave a step of a few ulps
+    # to t_end (an underflow): t_end stands for it
+    end_tol = 1e-12 * max(1.0, abs(t_end))
+    pending = [float(b) for b in breakpoints
+               if t0 < b < t_end - end_tol] + [t_end]
     heapq.heapify(pending)
 
     def push_jumps(tb, z_left, z_right):
         if track_jumps and nd:
             jtol = atol + rtol * np.maximum(np.abs(z_left), np.abs(z_right))
             for b in tb + tau[np.abs(z_right - z_left) > jtol]:
-                if b < t_end:
+                if b < t_end - end_tol:
                     heapq.heappush(pending, float(b))
 
     if nd:
