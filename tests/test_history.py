@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from wavecontrol import kernels
 from wavecontrol.history import ChannelHistory
 
 
@@ -71,3 +72,56 @@ def test_old_pieces_are_dropped_but_the_window_is_kept():
     np.testing.assert_allclose(h(s), [[37.0, 37.0]])
     with pytest.raises(RuntimeError, match="contiguous"):
         h.append(5.0, 6.0, np.zeros((2, 5)))
+
+
+needs_jit = pytest.mark.skipif(not kernels.available(),
+                               reason="numba not importable")
+
+
+@needs_jit
+@pytest.mark.parametrize("rows", ["stages", "unsorted", "one", "outside"])
+def test_compiled_reads_are_bit_identical_to_numpy(rows):
+    h, edges, rng = _filled(nd=500, npieces=80, seed=3)
+    nd = h.nchannels
+    tau = rng.uniform(0.05, 1.0, nd)
+    t, hstep = 2.5, 0.08
+    c = {"stages": np.array([0.2, 0.3, 0.8, 8 / 9, 1.0]),
+         "unsorted": np.array([0.2, 0.3, 0.8, 8 / 9, 1.0, 0.25, 0.5,
+                               0.75, 0.625]),
+         "one": np.array([0.0]),
+         # past the last piece and before the first: clipped like numpy
+         "outside": np.array([0.0, 40.0])}[rows]
+    rows_t = t + c * hstep
+    if rows == "outside":
+        rows_t = np.array([-3.0, edges[-1] + 2.0])
+        tau = np.zeros(nd)
+    shifts = (0.5 - c) * 1e-9 * hstep
+    start = np.zeros(nd, dtype=np.int64) if rows == "outside" else \
+        h.cursor(t - tau)
+    s = rows_t[:, None] - tau
+    ref = h(s, s + shifts[:, None], start=start.copy())
+    out = np.empty_like(ref)
+    kernels.read_rows(h._tb, h._n, h._coef, tau, rows_t, shifts, start, out)
+    np.testing.assert_array_equal(out, ref)
+    # and the cursor walk
+    cur = h.cursor(t - 0.4 - tau)
+    want = h.advance(cur, t - tau)
+    kernels.advance(h._tb, h._n, cur, t, tau)
+    np.testing.assert_array_equal(cur, want)
+
+
+@needs_jit
+def test_many_channels_use_the_compiled_reads_with_the_same_result(
+        monkeypatch):
+    import wavecontrol as wc
+    n = 1100                                  # 2200 channels
+    net = wc.consensus_network(wc.ring_graph(n),
+                               delays=("uniform", 0.3, 0.7, 4))
+    x0 = np.random.default_rng(2).uniform(-1, 1, n)
+    T = np.linspace(0, 2, 21)
+    assert ChannelHistory(2 * n, 4).compiled
+    fast = net.simulate(T, x0, path="vectorised").outputs
+    monkeypatch.setattr(kernels, "MIN_CHANNELS", 10 ** 9)
+    assert not ChannelHistory(2 * n, 4).compiled
+    slow = net.simulate(T, x0, path="vectorised").outputs
+    np.testing.assert_array_equal(fast, slow)

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kernels
+
 __all__ = ["ChannelHistory"]
 
 
@@ -50,6 +52,10 @@ class ChannelHistory:
         self._n = 0
         self._dropped = 0
         self._chan = np.arange(self.nchannels)
+        # compiled reads for many channels (see `kernels`)
+        self.compiled = (self.degree == 4
+                         and self.nchannels >= kernels.MIN_CHANNELS
+                         and kernels.available())
 
     @property
     def npieces(self) -> int:
@@ -110,6 +116,37 @@ class ChannelHistory:
             if not move.any():
                 return idx
             idx += move
+
+    def read_rows(self, rows_t: np.ndarray, shifts: np.ndarray,
+                  tau: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """Values z_k(rows_t[r] - tau[k]), shape (m, nchannels).
+
+        The piece is chosen with the index time ``rows_t[r] - tau[k] +
+        shifts[r]``, walking forward from the cursor `start` (see
+        `cursor`); compiled for many channels, else `read_sorted` (rows
+        increasing) or the general read.
+        """
+        rows_t = np.ascontiguousarray(rows_t, dtype=float)
+        shifts = np.ascontiguousarray(shifts, dtype=float)
+        if self.compiled:
+            out = np.empty((rows_t.size, self.nchannels))
+            kernels.read_rows(self._tb, self._n, self._coef, tau, rows_t,
+                              shifts, start, out)
+            return out
+        s = rows_t[:, None] - tau
+        si = s + shifts[:, None]
+        if rows_t.size > 1 and np.all(np.diff(rows_t + shifts) >= 0):
+            return self.read_sorted(s, si, start)
+        return self(s, si, start=start)
+
+    def advance_to(self, idx: np.ndarray, t_now: float,
+                   tau: np.ndarray) -> np.ndarray:
+        """Cursors `idx` moved forward to the pieces holding t_now - tau
+        (in place when compiled)."""
+        if self.compiled:
+            kernels.advance(self._tb, self._n, idx, float(t_now), tau)
+            return idx
+        return self.advance(idx, t_now - tau)
 
     def read_sorted(self, s: np.ndarray, s_index: np.ndarray,
                     start: np.ndarray) -> np.ndarray:

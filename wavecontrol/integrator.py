@@ -171,12 +171,15 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             return np.empty(np.shape(t) + (0,))
         t = np.asarray(t, dtype=float)
         c = np.asarray(c, dtype=float)
-        s = t[..., None] - tau
-        shift = ((0.5 - c) * 1e-9 * max(h, 1e-300))[..., None]
+        shift = (0.5 - c) * 1e-9 * max(h, 1e-300)
         start = cursor_now()
-        if start is not None and s.ndim == 2 and rows_sorted:
-            return hist.read_sorted(s, s + shift, start)
-        return hist(s, s + shift, start=start)
+        if start is not None and (hist.compiled or (t.ndim == 1
+                                                    and rows_sorted)):
+            rows = hist.read_rows(np.atleast_1d(t), np.atleast_1d(shift),
+                                  tau, start)
+            return rows if t.ndim else rows[0]
+        s = t[..., None] - tau
+        return hist(s, s + shift[..., None], start=start)
 
     # piece of t - tau for each channel (many channels only: for a few, a
     # binary search is as cheap), kept valid when old pieces are dropped
@@ -196,7 +199,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         # move each channel's cursor to the piece holding t_now - tau
         idx = cursor_now()
         if idx is not None:
-            cur["idx"] = hist.advance(idx, t_now - tau)
+            cur["idx"] = hist.advance_to(idx, t_now, tau)
 
     # all lookups of a step at once (steps never exceed the smallest delay,
     # so they only read completed history); rows: stages 1..5 (the last

@@ -1,0 +1,111 @@
+"""Compiled loops of the channel-history reads (numba), for many channels.
+
+Reading the delayed values of a step is, per channel, a walk forward from
+the channel's current piece and a Horner evaluation per stage time.  In
+numpy this takes a dozen passes over (stages x channels) temporaries and a
+scatter/gather for the channels whose stage times straddle a piece; for
+tens of thousands of channels those passes cost more than the rest of the
+step.  One compiled loop per channel does the same arithmetic in the same
+order (results are bit-identical to `ChannelHistory`'s numpy reads) with no
+temporaries.
+
+numba compiles the loops on first use and caches the machine code next to
+this file (about 1 s once per installation; about 0.3 s to import numba and
+load the cached code in a new process), so they are used only above
+`MIN_CHANNELS` channels, where they pay for themselves within a few
+hundred steps.  Without numba every read takes the numpy path.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+__all__ = ["MIN_CHANNELS", "available", "read_rows", "advance"]
+
+#: channels from which `ChannelHistory` uses the compiled reads
+MIN_CHANNELS = 2048
+
+_state = {"loaded": False, "read": None, "advance": None}
+
+
+def _load():
+    if _state["loaded"]:
+        return
+    _state["loaded"] = True
+    if os.environ.get("WAVECONTROL_NO_JIT"):
+        return
+    try:
+        from numba import njit
+    except ImportError:                     # pragma: no cover - dependency
+        return
+
+    @njit(cache=True, nogil=True)
+    def _read(tb, n, coef, tau, rows_t, shifts, cur, out):
+        m = rows_t.size
+        for k in range(tau.size):
+            p0 = cur[k]
+            p = p0
+            tk = tau[k]
+            prev = -np.inf
+            for r in range(m):
+                s = rows_t[r] - tk
+                si = s + shifts[r]
+                if si < prev:                   # rows out of order
+                    p = p0
+                prev = si
+                while p < n - 1 and tb[p + 1] <= si:
+                    p += 1
+                a = tb[p]
+                th = s - a
+                th /= tb[p + 1] - a
+                if th < 0.0:
+                    th = 0.0
+                elif th > 1.0:
+                    th = 1.0
+                v = th * coef[p, k, 4]
+                v += coef[p, k, 3]
+                v *= th
+                v += coef[p, k, 2]
+                v *= th
+                v += coef[p, k, 1]
+                v *= th
+                v += coef[p, k, 0]
+                out[r, k] = v
+
+    @njit(cache=True, nogil=True)
+    def _advance(tb, n, cur, t_now, tau):
+        for k in range(tau.size):
+            p = cur[k]
+            si = t_now - tau[k]
+            while p < n - 1 and tb[p + 1] <= si:
+                p += 1
+            cur[k] = p
+
+    _state["read"], _state["advance"] = _read, _advance
+
+
+def available() -> bool:
+    """Whether the compiled reads can be used (numba importable and not
+    switched off by the environment variable ``WAVECONTROL_NO_JIT``)."""
+    _load()
+    return _state["read"] is not None
+
+
+def read_rows(tb, n, coef, tau, rows_t, shifts, cur, out):
+    """Delayed values at stage times: ``out[r, k] = z_k(rows_t[r] - tau[k])``.
+
+    The piece of row r is found walking forward from ``cur[k]`` with the
+    index time ``rows_t[r] - tau[k] + shifts[r]``; local times are clipped
+    to the piece as in `ChannelHistory.__call__`.  All arrays contiguous:
+    tb (cap + 1,), coef (cap, nchannels, 5), tau (nchannels,), rows_t and
+    shifts (m,), cur (nchannels,) int64, out (m, nchannels).
+    """
+    _state["read"](tb, n, coef, tau, rows_t, shifts, cur, out)
+
+
+def advance(tb, n, cur, t_now, tau):
+    """Move every ``cur[k]`` forward (in place) to the piece holding
+    ``t_now - tau[k]``."""
+    _state["advance"](tb, n, cur, t_now, tau)
