@@ -126,8 +126,9 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
 
     Parameters
     ----------
-    rhs_out : callable (t, x, u, w) -> (xdot, yz)
-        Core dynamics and outputs (outputs: external y then channels z).
+    rhs_out : callable (t, x, u, w, want_out=True) -> (xdot, yz)
+        Core dynamics and outputs (outputs: external y then channels z;
+        None when `want_out` is False).
     out : callable (t, x, u, w) -> yz
         Core outputs only.
     nx, ny : int
@@ -299,7 +300,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         for i in range(1, 6):
             ti = t + C[i] * h
             xi = x + h * (A[i, :i] @ K[:i])
-            K[i], _ = rhs_out(ti, xi, u_of_t(ti), Wst[i - 1])
+            K[i], _ = rhs_out(ti, xi, u_of_t(ti), Wst[i - 1], False)
         t_new = t_next_bp if lands else t + h
         x_new = x + h * (B @ K[:6])
         k7, yz_new = rhs_out(t_new, x_new, u_of_t(t_new), Wst[ROW_END])

@@ -21,8 +21,9 @@ __all__ = ["simulate"]
 def core_evaluator(core, params=None):
     """Fast ``(rhs_out, out)`` callables for a python-control core.
 
-    ``rhs_out(t, x, u, w) -> (xdot, yz)`` and ``out(t, x, u, w) -> yz``
-    with the core's inputs ``[u; w]``.  Parameters are merged as
+    ``rhs_out(t, x, u, w, want_out=True) -> (xdot, yz)`` (yz None when
+    not wanted) and ``out(t, x, u, w) -> yz`` with the core's inputs
+    ``[u; w]``.  Parameters are merged as
     python-control does (subsystem < interconnection < `params`) and passed
     to the update and output functions directly; a core of another kind is
     deep-copied before its parameters are set.  The user's system is never
@@ -36,9 +37,9 @@ def core_evaluator(core, params=None):
         A, B, C, D = (np.asarray(M, dtype=float) for M in
                       (core.A, core.B, core.C, core.D))
 
-        def rhs_out(t, x, u, w):
+        def rhs_out(t, x, u, w, want_out=True):
             uw = np.concatenate([u, w])
-            return A @ x + B @ uw, C @ x + D @ uw
+            return A @ x + B @ uw, (C @ x + D @ uw) if want_out else None
 
         def out(t, x, u, w):
             return C @ x + D @ np.concatenate([u, w])
@@ -50,9 +51,9 @@ def core_evaluator(core, params=None):
         prm.update(params or {})
         rhs, outf = _leaf_functions(core, prm)
 
-        def rhs_out(t, x, u, w):
+        def rhs_out(t, x, u, w, want_out=True):
             uw = np.concatenate([u, w])
-            return rhs(t, x, uw), outf(t, x, uw)
+            return rhs(t, x, uw), outf(t, x, uw) if want_out else None
 
         def out(t, x, u, w):
             return outf(t, x, np.concatenate([u, w]))
@@ -78,9 +79,9 @@ def core_evaluator(core, params=None):
                                       "output_map", "syslist")):
         return _interconnected_evaluator(sys)
 
-    def rhs_out(t, x, u, w):
+    def rhs_out(t, x, u, w, want_out=True):
         uw = np.concatenate([u, w])
-        return sys._rhs(t, x, uw), sys._out(t, x, uw)
+        return sys._rhs(t, x, uw), sys._out(t, x, uw) if want_out else None
 
     def out(t, x, u, w):
         return sys._out(t, x, np.concatenate([u, w]))
@@ -150,14 +151,15 @@ def _interconnected_evaluator(sys, prms=None):
         raise RuntimeError(f"algebraic loop detected in '{sys.name}': the "
                            "static connections do not settle")
 
-    def rhs_out(t, x, u, w):
+    def rhs_out(t, x, u, w, want_out=True):
         uw = np.concatenate([u, w])
         ulist, y = resolve(t, x, uw)
         xdot = np.empty(nx)
         for rhs, out, xs, us, ys in leaves:
             if rhs is not None:
                 xdot[xs] = rhs(t, x[xs], ulist[us])
-        return xdot, omap @ np.concatenate([y, ulist])
+        return xdot, (omap @ np.concatenate([y, ulist])) if want_out \
+            else None
 
     def out(t, x, u, w):
         ulist, y = resolve(t, x, np.concatenate([u, w]))
