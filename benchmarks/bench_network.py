@@ -1,15 +1,23 @@
 """Benchmark: large consensus networks with random per-link delays.
 
 Ring (two-way) and 2-D lattice consensus, x_i' = sum_j (x_j(t - T_ji) - x_i),
-delays uniform on [0.3, 0.7] s per link and direction, 20 s simulated,
-built with `wavecontrol.consensus_network` and run on its vectorised path
-with `wavecontrol.simulate` (rtol 1e-6, atol 1e-9).  Each size runs in a
-fresh subprocess so that its peak resident memory is its own.
+delays uniform on [0.3, 0.7] s per link and direction, states held at
+x0 ~ U(-1, 1) before 0, 20 s simulated, built with
+`wavecontrol.consensus_network` and run on its vectorised path with
+`wavecontrol.simulate` (atol 1e-9).  Each case runs in a fresh subprocess,
+so that its time includes loading the compiled history reads and its peak
+resident memory is its own.
 
-Then the n = 1000 ring against jitcdde (compile-and-run and run alone) at
-matched accuracy: errors against a wavecontrol run at rtol 1e-10.
+1. n = 10,000 (and 100,000) at rtol 1e-6 (the default) and 1e-5; with
+   ``--accuracy`` the global error of the n = 10,000 runs against an
+   rtol 1e-10 run (max |x - x_ref| over agents and the 201 output times).
+2. The n = 1000 ring against jitcdde (compile, and run alone) at several
+   tolerances, errors against the same kind of reference, and the time
+   ratio at matched accuracy: for each jitcdde run, the fastest
+   wavecontrol run that is at least as accurate.
 
-    python benchmarks/bench_network.py [--quick] [--no-jitcdde] [--no-100k]
+    python benchmarks/bench_network.py [--quick] [--accuracy]
+        [--no-jitcdde] [--no-100k]
 """
 
 from __future__ import annotations
@@ -21,12 +29,14 @@ import platform
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
 
 DELAYS = (0.3, 0.7)
 T_END = 20.0
+TIMES = np.linspace(0, T_END, 201)
 
 
 def build(kind, n, seed=0):
@@ -42,7 +52,11 @@ def build(kind, n, seed=0):
     return net, n
 
 
-def one_case(kind, n, error_norm="max"):
+def initial(n):
+    return np.random.default_rng(1).uniform(-1, 1, n)
+
+
+def one_case(kind, n, rtol, error_norm="max", save=None, ref=None):
     """Run in a subprocess: build + simulate, print a JSON line."""
     t_imp = time.perf_counter()
     import wavecontrol as wc                               # noqa: F401
@@ -52,57 +66,75 @@ def one_case(kind, n, error_norm="max"):
     net, n = build(kind, n)
     sys_ = net.vectorised()
     t1 = time.perf_counter()
-    x0 = np.random.default_rng(1).uniform(-1, 1, n)
-    r = net.simulate(np.linspace(0, T_END, 201), x0, path="vectorised",
-                     error_norm=error_norm)
+    x0 = initial(n)
+    r = net.simulate(TIMES, x0, path="vectorised", rtol=rtol, atol=1e-9
+                     if rtol >= 1e-9 else rtol * 1e-3, error_norm=error_norm)
     t2 = time.perf_counter()
-    spread = float(np.ptp(r.outputs[:, -1]))
+    err = None
+    if save:
+        np.save(save, r.outputs)
+    if ref and os.path.exists(ref):
+        err = float(np.max(np.abs(r.outputs - np.load(ref))))
     print(json.dumps(dict(
-        kind=kind, n=n, links=net.nlinks, channels=sys_.nchannels,
-        import_s=t_imp, build_s=t1 - t0, sim_s=t2 - t1, total_s=t2 - t0,
-        rss_after_import_MB=rss_imp,
+        kind=kind, n=n, rtol=rtol, links=net.nlinks,
+        channels=sys_.nchannels, import_s=t_imp, build_s=t1 - t0,
+        sim_s=t2 - t1, total_s=t2 - t0, rss_after_import_MB=rss_imp,
         rss_peak_MB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         / 1024, success=bool(r.success), spread0=float(np.ptp(x0)),
-        spread_end=spread)))
+        spread_end=float(np.ptp(r.outputs[:, -1])), error=err)))
 
 
-def run_sub(kind, n, error_norm="max"):
-    out = subprocess.run([sys.executable, __file__, "--case", kind,
-                          "--n", str(n), "--error-norm", error_norm],
-                         capture_output=True, text=True)
+def run_sub(kind, n, rtol, error_norm="max", save=None, ref=None):
+    cmd = [sys.executable, __file__, "--case", kind, "--n", str(n),
+           "--rtol", repr(rtol), "--error-norm", error_norm]
+    if save:
+        cmd += ["--save", save]
+    if ref:
+        cmd += ["--ref", ref]
+    out = subprocess.run(cmd, capture_output=True, text=True)
     if out.returncode:
         print(out.stderr[-2000:])
         return None
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def jit_compare(n=1000):
-    import wavecontrol as wc
-    net, n = build("ring", n)
-    x0 = np.random.default_rng(1).uniform(-1, 1, n)
-    T = np.linspace(0, T_END, 201)
+def warm_up():
+    """Compile the history reads once (numba caches them); seconds."""
+    code = ("import numpy as np, wavecontrol as wc; "
+            "net = wc.consensus_network(wc.ring_graph(1100), "
+            "delays=('uniform', 0.3, 0.7, 0)); "
+            "net.simulate(np.linspace(0, 0.5, 3), np.zeros(1100))")
     t0 = time.perf_counter()
-    ref = net.simulate(T, x0, path="vectorised", rtol=1e-10,
-                       atol=1e-12).outputs
+    subprocess.run([sys.executable, "-c", code], check=True)
+    return time.perf_counter() - t0
+
+
+def jit_compare(n, tmp):
+    """wavecontrol and jitcdde on the n-agent ring: rows (solver, rtol,
+    run s, compile s, error)."""
+    ref = os.path.join(tmp, f"ref_ring_{n}.npy")
+    t0 = time.perf_counter()
+    run_sub("ring", n, 1e-10, save=ref)
     t_ref = time.perf_counter() - t0
     rows = []
-    for tol in (1e-6, 1e-8):
-        t0 = time.perf_counter()
-        net2, _ = build("ring", n)
-        r = net2.simulate(T, x0, path="vectorised", rtol=tol,
-                          atol=tol * 1e-3)
-        dt_ = time.perf_counter() - t0
-        rows.append(("wavecontrol (build + simulate)", tol, dt_, None,
-                     float(np.max(np.abs(r.outputs - ref)))))
+    for tol in (1e-5, 1e-6, 1e-7):
+        res = run_sub("ring", n, tol, ref=ref)
+        rows.append(("wavecontrol (build + simulate)", tol, res["total_s"],
+                     None, res["error"]))
     try:
         from jitcdde import jitcdde, y, t
     except ImportError:
         print("jitcdde is not installed (pip install jitcdde): skipped")
         return rows, t_ref
+    net, _ = build("ring", n)
+    xref = np.load(ref)
+    x0 = initial(n)
     src, dst = net.link_src, net.link_dst
     tau = net.link_delays
     K = net.link_gains[:, 0, 0]
+    cwd = os.getcwd()
     try:
+        os.chdir(tmp)                       # jitcdde writes its module here
         t0 = time.perf_counter()
         terms = [[] for _ in range(n)]
         for k in range(src.size):
@@ -116,17 +148,19 @@ def jit_compare(n=1000):
         print(f"jitcdde could not compile ({type(exc).__name__}: {exc}): "
               "skipped")
         return rows, t_ref
-    for tol in (1e-6, 1e-8, 1e-10):
+    finally:
+        os.chdir(cwd)
+    for tol in (1e-4, 1e-5, 1e-6):
         t0 = time.perf_counter()
         dde.purge_past()
         dde.constant_past(x0, time=0.0)
-        dde.set_integration_parameters(rtol=tol, atol=tol * 1e-3,
+        dde.set_integration_parameters(rtol=tol, atol=1e-9,
                                        first_step=1e-3, max_step=0.1)
         dde.adjust_diff()
-        xs = np.array([dde.integrate(tt) for tt in T]).T
+        xs = np.array([dde.integrate(tt) for tt in TIMES]).T
         t_run = time.perf_counter() - t0
         rows.append(("jitcdde 1.8 (adjust_diff)", tol, t_run, t_comp,
-                     float(np.max(np.abs(xs - ref)))))
+                     float(np.max(np.abs(xs - xref)))))
     return rows, t_ref
 
 
@@ -134,49 +168,92 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case")
     ap.add_argument("--n", type=int)
+    ap.add_argument("--rtol", type=float, default=1e-6)
+    ap.add_argument("--save")
+    ap.add_argument("--ref")
     ap.add_argument("--quick", action="store_true",
-                    help="10,000 agents only, no jitcdde")
+                    help="n = 10,000 at rtol 1e-6 only, no jitcdde")
+    ap.add_argument("--accuracy", action="store_true",
+                    help="errors of the n = 10,000 runs (rtol 1e-10 "
+                    "references, several minutes)")
     ap.add_argument("--no-jitcdde", action="store_true")
     ap.add_argument("--no-100k", action="store_true")
     ap.add_argument("--error-norm", default="max", choices=["max", "rms"],
                     help="simulate's error_norm (default max)")
     a = ap.parse_args()
     if a.case:
-        one_case(a.case, a.n, a.error_norm)
+        one_case(a.case, a.n, a.rtol, a.error_norm, a.save, a.ref)
         return
+    import numba
     print(f"# bench_network (error_norm={a.error_norm}): "
           f"{time.strftime('%Y-%m-%d %H:%M')}, "
           f"{platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} cores, python {platform.python_version()}")
-    sizes = [10_000] if (a.quick or a.no_100k) else [10_000, 100_000]
-    print("\n| network | n | links (= channels) | build s | simulate s | "
-          "end-to-end s | peak RSS MB (after imports) | spread 0 -> 20 s |")
-    print("|---|---|---|---|---|---|---|---|")
-    for n in sizes:
+          f"{os.cpu_count()} cores, python {platform.python_version()}, "
+          f"numpy {np.__version__}, numba {numba.__version__}")
+    print(f"\nwarm-up (compiles the history reads once per installation, "
+          f"or loads them): {warm_up():.1f} s")
+    tmp = tempfile.mkdtemp(prefix="wc_bench_")
+    rtols = [1e-6] if a.quick else [1e-6, 1e-5]
+    refs = {}
+    if a.accuracy:
         for kind in ("ring", "lattice"):
-            res = run_sub(kind, n, a.error_norm)
-            if res is None:
-                print(f"| {kind} | {n} | failed | | | | | |")
-                continue
-            print(f"| {kind} | {res['n']} | {res['links']} | "
-                  f"{res['build_s']:.2f} | {res['sim_s']:.2f} | "
-                  f"{res['total_s']:.2f} | {res['rss_peak_MB']:.0f} "
-                  f"({res['rss_after_import_MB']:.0f}) | "
-                  f"{res['spread0']:.2f} -> {res['spread_end']:.2e} |",
-                  flush=True)
+            refs[kind] = os.path.join(tmp, f"ref_{kind}.npy")
+            t0 = time.perf_counter()
+            run_sub(kind, 10_000, 1e-10, a.error_norm, save=refs[kind])
+            print(f"reference {kind} n = 10,000 (rtol 1e-10): "
+                  f"{time.perf_counter() - t0:.0f} s")
+    print("\n| network | n | channels | rtol | build s | simulate s | "
+          "end-to-end s | peak RSS MB (after imports) | max error | "
+          "spread 0 -> 20 s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    cases = [(kind, 10_000, rtol) for rtol in rtols
+             for kind in ("ring", "lattice")]
+    if not (a.quick or a.no_100k):
+        cases += [(kind, 100_000, 1e-6) for kind in ("ring", "lattice")]
+    for kind, n, rtol in cases:
+        res = run_sub(kind, n, rtol, a.error_norm,
+                      ref=refs.get(kind) if n == 10_000 else None)
+        if res is None:
+            print(f"| {kind} | {n} | failed | | | | | | | |")
+            continue
+        err = "" if res["error"] is None else f"{res['error']:.1e}"
+        print(f"| {kind} | {res['n']:,} | {res['channels']:,} | {rtol:g} | "
+              f"{res['build_s']:.2f} | {res['sim_s']:.2f} | "
+              f"{res['total_s']:.2f} | {res['rss_peak_MB']:.0f} "
+              f"({res['rss_after_import_MB']:.0f}) | {err} | "
+              f"{res['spread0']:.2f} -> {res['spread_end']:.2e} |",
+              flush=True)
     if a.quick or a.no_jitcdde:
         return
-    rows, t_ref = jit_compare(1000)
-    print(f"\nn = 1000 ring, error = max |x - x_ref| over 201 output times, "
-          f"x_ref: wavecontrol rtol 1e-10 ({t_ref:.1f} s)\n")
-    print("| solver | rtol (atol = rtol/1000) | run s | compile s | "
-          "compile + run s | max error |")
+    n = 1000
+    rows, t_ref = jit_compare(n, tmp)
+    print(f"\nn = {n} ring, error = max |x - x_ref| over agents and 201 "
+          f"output times, x_ref: wavecontrol rtol 1e-10 ({t_ref:.1f} s)\n")
+    print("| solver | rtol | run s | compile s | compile + run s | "
+          "max error |")
     print("|---|---|---|---|---|---|")
     for name, tol, t_run, t_comp, err in rows:
         tc = "" if t_comp is None else f"{t_comp:.1f}"
         tot = t_run if t_comp is None else t_run + t_comp
         print(f"| {name} | {tol:g} | {t_run:.2f} | {tc} | {tot:.2f} | "
               f"{err:.1e} |")
+    ours = [r for r in rows if r[3] is None]
+    print("\nmatched accuracy (fastest wavecontrol run at least as "
+          "accurate as each jitcdde run):\n")
+    for name, tol, t_run, t_comp, err in rows:
+        if t_comp is None:
+            continue
+        ok = [r for r in ours if r[4] <= err]
+        if not ok:
+            print(f"- jitcdde rtol {tol:g} (error {err:.1e}): no "
+                  "wavecontrol run as accurate")
+            continue
+        best = min(ok, key=lambda r: r[2])
+        print(f"- jitcdde rtol {tol:g} (error {err:.1e}): wavecontrol "
+              f"rtol {best[1]:g} (error {best[4]:.1e}) in {best[2]:.2f} s; "
+              f"run alone / wavecontrol = {t_run / best[2]:.0f}, "
+              f"compile + run / wavecontrol = "
+              f"{(t_run + t_comp) / best[2]:.0f}")
 
 
 if __name__ == "__main__":

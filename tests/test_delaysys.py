@@ -178,3 +178,68 @@ def test_interconnect_rejects_bad_input():
     with pytest.raises(TypeError):
         wc.interconnect([D], inplist=["D.u[0]"], outlist=["D.y[0]"],
                         nosuchkeyword=1)
+
+
+def _fanout_core(offset=0.0):
+    """x' = -x + w0 + w1; both channels carry x (plus `offset` on the
+    second: a broken sharing promise)."""
+    return ct.nlsys(
+        lambda t, x, u, p: -x + u[0] + u[1],
+        lambda t, x, u, p: np.array([x[0], x[0], x[0] + offset]),
+        inputs=2, outputs=3, states=1, name="fan")
+
+
+def test_shared_entries_keep_one_history_with_the_same_result():
+    T = np.linspace(0, 4, 41)
+    plain = wc.DelaySystem(_fanout_core(), [0.3, 0.7])
+    shared = wc.DelaySystem(_fanout_core(), [0.3, 0.7],
+                            shared_entries=[0, 0])
+    np.testing.assert_array_equal(shared.shared_entries, [0, 0])
+    assert plain.shared_entries is None
+    a = wc.simulate(plain, T, history=1.0)
+    b = wc.simulate(shared, T, history=1.0)
+    # the same steps; products of other shapes may differ in the last bit
+    np.testing.assert_allclose(a.outputs, b.outputs, rtol=1e-13, atol=0)
+    # the same through a network's vectorised core (4 channels per lattice
+    # node share one sender): against the unshared block diagram
+    net = wc.consensus_network(wc.lattice_graph(3, 3),
+                               delays=("uniform", 0.3, 0.7, 1))
+    v = net.vectorised()
+    assert v.shared_entries is not None
+    assert np.unique(v.shared_entries).size == 9
+    x0 = np.linspace(-1, 1, 9)
+    rv = net.simulate(T, x0, path="vectorised", fixed_step=0.01)
+    rb = net.simulate(T, x0, path="block", fixed_step=0.01)
+    assert np.max(np.abs(rv.outputs - rb.outputs)) < 1e-12
+
+
+@pytest.mark.parametrize("shared, match", [
+    ([0], "must be 2 integers"),
+    ([0.0, 0.0], "must be 2 integers"),
+    ([0, 2], "itself or an earlier"),
+    ([0, -1], "itself or an earlier"),
+])
+def test_shared_entries_are_checked(shared, match):
+    with pytest.raises(ValueError, match=match):
+        wc.DelaySystem(_fanout_core(), [0.3, 0.7], shared_entries=shared)
+
+
+def test_shared_entries_that_name_a_shared_channel_are_refused():
+    core = ct.nlsys(lambda t, x, u, p: -x + u.sum(),
+                    lambda t, x, u, p: np.repeat(x, 4),
+                    inputs=3, outputs=4, states=1, name="fan3")
+    with pytest.raises(ValueError, match="not its own representative"):
+        wc.DelaySystem(core, [0.3, 0.5, 0.7], shared_entries=[0, 0, 1])
+
+
+def test_broken_sharing_promise_is_an_error_not_a_wrong_answer():
+    T = np.linspace(0, 1, 11)
+    bad = wc.DelaySystem(_fanout_core(offset=0.5), [0.3, 0.7],
+                         shared_entries=[0, 0])
+    with pytest.raises(ValueError, match="channel 1 shares its entry"):
+        wc.simulate(bad, T, history=1.0)          # its own line history
+    with pytest.raises(ValueError, match="channel 1 to carry channel 0"):
+        wc.simulate(bad, T, history=1.0, channel_history=1.0)
+    good = wc.DelaySystem(_fanout_core(), [0.3, 0.7], shared_entries=[0, 0])
+    with pytest.raises(ValueError, match="channel 1 shares its entry"):
+        wc.simulate(good, T, history=1.0, channel_history=[1.0, 2.0])

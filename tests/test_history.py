@@ -101,7 +101,8 @@ def test_compiled_reads_are_bit_identical_to_numpy(rows):
     s = rows_t[:, None] - tau
     ref = h(s, s + shifts[:, None], start=start.copy())
     out = np.empty_like(ref)
-    kernels.read_rows(h._tb, h._n, h._coef, tau, rows_t, shifts, start, out)
+    kernels.read_rows(h._tb, h._n, h._coef, h._chan, tau, rows_t, shifts,
+                      start, out)
     np.testing.assert_array_equal(out, ref)
     # and the cursor walk
     cur = h.cursor(t - 0.4 - tau)
@@ -125,3 +126,30 @@ def test_many_channels_use_the_compiled_reads_with_the_same_result(
     assert not ChannelHistory(2 * n, 4).compiled
     slow = net.simulate(T, x0, path="vectorised").outputs
     np.testing.assert_array_equal(fast, slow)
+
+
+@pytest.mark.parametrize("nd", [40, 2100])           # numpy and compiled
+def test_shared_rows_read_like_duplicated_channels(nd):
+    rng = np.random.default_rng(5)
+    shared = np.arange(nd) - (np.arange(nd) % 3)       # triples share a row
+    full = ChannelHistory(nd, 4, capacity=4)
+    rows = ChannelHistory(nd, 4, capacity=4, shared=shared)
+    assert rows.nrows == len(range(0, nd, 3))
+    edges = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.1, 30))])
+    for j in range(30):
+        c = rng.standard_normal((nd, 5))[shared]         # consistent pieces
+        full.append(edges[j], edges[j + 1], c)
+        rows.append(edges[j], edges[j + 1], c if j % 2 else
+                    c[rows.representatives])
+    tau = rng.uniform(0.05, 1.0, nd)
+    t, hstep = 2.0, 0.05
+    c = np.array([0.2, 0.3, 0.8, 8 / 9, 1.0])
+    rows_t, shifts = t + c * hstep, (0.5 - c) * 1e-9 * hstep
+    got = rows.read_rows(rows_t, shifts, tau, rows.cursor(t - tau))
+    want = full.read_rows(rows_t, shifts, tau, full.cursor(t - tau))
+    np.testing.assert_array_equal(got, want)
+    s = rng.uniform(0, edges[-1], (3, nd))
+    np.testing.assert_array_equal(rows(s), full(s))
+    bad = rng.standard_normal((nd, 5))
+    with pytest.raises(ValueError, match="shares its entry"):
+        rows.append(edges[-1], edges[-1] + 0.1, bad)

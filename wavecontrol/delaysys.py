@@ -99,6 +99,30 @@ def _as_iosystem(sys, where: str):
         f"DelaySystem; got {type(sys).__name__}")
 
 
+def _check_shared(shared, nd):
+    if shared is None:
+        return None
+    a = np.asarray(shared)
+    if a.shape != (nd,) or (nd and not np.issubdtype(a.dtype, np.integer)):
+        raise ValueError(f"shared_entries must be {nd} integers (one "
+                         f"representative channel per channel); got shape "
+                         f"{a.shape}, dtype {a.dtype}")
+    a = a.astype(np.int64)
+    k = np.arange(nd)
+    bad = np.flatnonzero((a < 0) | (a > k))
+    if bad.size:
+        raise ValueError(f"shared_entries[{bad[0]}] = {a[bad[0]]}: each "
+                         "channel's representative must be itself or an "
+                         "earlier channel")
+    bad = np.flatnonzero(a[a] != a)
+    if bad.size:
+        raise ValueError(f"shared_entries[{bad[0]}] = {a[bad[0]]} names "
+                         f"channel {a[bad[0]]}, which is not its own "
+                         "representative")
+    a.setflags(write=False)
+    return a
+
+
 class DelaySystem(ct.InputOutputSystem):
     """A delay-free python-control core closed by pure delays (LFT form).
 
@@ -114,6 +138,13 @@ class DelaySystem(ct.InputOutputSystem):
         a whole number of samples >= 1 (discrete time, ``core.dt > 0``).
     name : str, optional
         System name (default: the core's name).
+    shared_entries : array_like of int, optional
+        ``shared_entries[k] = j <= k`` declares that channel k carries the
+        same entry signal as channel j (``z_k = z_j`` always, e.g. several
+        delay lines leaving one node output), with ``j`` itself declared as
+        its own representative.  `simulate` then keeps one history per
+        distinct entry (memory and work divided by the sharing) and checks
+        the promise at t0.
 
     Attributes
     ----------
@@ -137,7 +168,8 @@ class DelaySystem(ct.InputOutputSystem):
     whether it does.
     """
 
-    def __init__(self, core, delays, *, name: str | None = None):
+    def __init__(self, core, delays, *, name: str | None = None,
+                 shared_entries=None):
         core = _as_iosystem(core, "DelaySystem core")
         if isinstance(core, DelaySystem):
             raise TypeError("DelaySystem core must be delay-free; to add "
@@ -178,6 +210,7 @@ class DelaySystem(ct.InputOutputSystem):
         self._core = core
         self._delays = tau
         self._delays.setflags(write=False)
+        self._shared = _check_shared(shared_entries, nd)
         super().__init__(
             name=core.name, inputs=core.input_labels[:nu],
             outputs=core.output_labels[:ny], states=core.state_labels,
@@ -193,6 +226,12 @@ class DelaySystem(ct.InputOutputSystem):
     def delays(self) -> np.ndarray:
         """Channel delays (seconds; samples in discrete time), read-only."""
         return self._delays
+
+    @property
+    def shared_entries(self) -> np.ndarray | None:
+        """Representative channel of each channel's entry (read-only), or
+        None (every channel its own)."""
+        return self._shared
 
     @property
     def nchannels(self) -> int:

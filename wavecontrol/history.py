@@ -32,26 +32,38 @@ class ChannelHistory:
     keep : float
         Length of the window before the current time that lookups may
         reach (the largest delay); older pieces may be discarded.
+    shared : array_like of int, optional
+        ``shared[k] = j``: channel k carries channel j's signal (see
+        `DelaySystem`'s ``shared_entries``); one row is stored per distinct
+        signal, and every read and write still uses channel numbers.
 
     Notes
     -----
     Lookups before the first piece extrapolate it; callers place a piece
     covering the whole initial history there.  Memory is
-    ``capacity * nchannels * (degree + 1)`` floats, and the pruning keeps
+    ``capacity * nrows * (degree + 1)`` floats, and the pruning keeps
     it bounded by the number of steps taken within one `keep` window.
     """
 
     def __init__(self, nchannels: int, degree: int, capacity: int = 64,
-                 keep: float = np.inf):
+                 keep: float = np.inf, shared=None):
         self.nchannels = int(nchannels)
         self.degree = int(degree)
         self.keep = float(keep)
         cap = max(int(capacity), 4)
+        if shared is None:
+            self.representatives = None
+            self._chan = np.arange(self.nchannels)     # row of each channel
+        else:
+            shared = np.asarray(shared, dtype=np.int64)
+            self.representatives, self._chan = np.unique(
+                shared, return_inverse=True)
+            self._chan = self._chan.astype(np.int64).reshape(-1)
+        self.nrows = int(self._chan.max()) + 1 if self.nchannels else 0
         self._tb = np.empty(cap + 1)
-        self._coef = np.empty((cap, self.nchannels, self.degree + 1))
+        self._coef = np.empty((cap, self.nrows, self.degree + 1))
         self._n = 0
         self._dropped = 0
-        self._chan = np.arange(self.nchannels)
         # compiled reads for many channels (see `kernels`)
         self.compiled = (self.degree == 4
                          and self.nchannels >= kernels.MIN_CHANNELS
@@ -70,7 +82,8 @@ class ChannelHistory:
         return float(self._tb[self._n])
 
     def append(self, t0: float, t1: float, coef: np.ndarray) -> None:
-        """Add the piece [t0, t1] with coefficients `coef` (nchannels, deg+1).
+        """Add the piece [t0, t1] with coefficients `coef` (nchannels, deg+1),
+        or (nrows, deg+1): the rows of the `representatives` only.
 
         `t0` must equal the end of the previous piece.
         """
@@ -83,7 +96,17 @@ class ChannelHistory:
         if n == 0:
             self._tb[0] = t0
         self._tb[n + 1] = t1
-        self._coef[n] = coef
+        if self.representatives is None or coef.shape[0] == self.nrows:
+            self._coef[n] = coef
+        else:
+            # every channel's piece must be its representative's
+            k = self.unshared(coef)
+            if k is not None:
+                raise ValueError(
+                    f"channel {k} shares its entry with channel "
+                    f"{self.representative(k)} but is given another "
+                    f"history on [{t0:g}, {t1:g}]")
+            self._coef[n] = coef[self.representatives]
         self._n = n + 1
 
     def _make_room(self, t_now: float) -> None:
@@ -101,9 +124,26 @@ class ChannelHistory:
             cap = 2 * self._coef.shape[0]
             tb = np.empty(cap + 1)
             tb[:n + 1] = self._tb[:n + 1]
-            coef = np.empty((cap, self.nchannels, self.degree + 1))
+            coef = np.empty((cap, self.nrows, self.degree + 1))
             coef[:n] = self._coef[:n]
             self._tb, self._coef = tb, coef
+
+    def representative(self, k: int) -> int:
+        """The channel whose row channel k reads."""
+        if self.representatives is None:
+            return int(k)
+        return int(self.representatives[self._chan[k]])
+
+    def unshared(self, values: np.ndarray) -> int | None:
+        """First channel whose `values` (nchannels, ...) differ from its
+        representative's beyond rounding, or None."""
+        if self.representatives is None:
+            return None
+        v = values.reshape(self.nchannels, -1)
+        mine = v[self.representatives][self._chan]
+        bad = np.flatnonzero(np.any(np.abs(v - mine) > 1e-12 * (
+            1.0 + np.abs(v)), axis=1))
+        return int(bad[0]) if bad.size else None
 
     def advance(self, idx, si):
         """Piece numbers `idx` moved forward until each piece holds si
@@ -130,8 +170,8 @@ class ChannelHistory:
         shifts = np.ascontiguousarray(shifts, dtype=float)
         if self.compiled:
             out = np.empty((rows_t.size, self.nchannels))
-            kernels.read_rows(self._tb, self._n, self._coef, tau, rows_t,
-                              shifts, start, out)
+            kernels.read_rows(self._tb, self._n, self._coef, self._chan,
+                              tau, rows_t, shifts, start, out)
             return out
         s = rows_t[:, None] - tau
         si = s + shifts[:, None]
@@ -168,12 +208,13 @@ class ChannelHistory:
             if k1.size:
                 out[:, k1] = self._one_piece(s[:, k1], first[k1], k1)
             return out
-        return self._one_piece(s, first, self._chan)
+        return self._one_piece(s, first, None)
 
     def _one_piece(self, s, p, chans):
         tb = self._tb
         d1 = self.degree + 1
-        c = np.take(self._coef.reshape(-1, d1), p * self.nchannels + chans,
+        rows = self._chan if chans is None else self._chan[chans]
+        c = np.take(self._coef.reshape(-1, d1), p * self.nrows + rows,
                     axis=0).T                   # (deg+1, k), one read
         t0 = tb[p]
         theta = s - t0
@@ -223,8 +264,8 @@ class ChannelHistory:
         theta /= tb[idx + 1] - t0
         np.maximum(theta, 0.0, out=theta)
         np.minimum(theta, 1.0, out=theta)
-        flat = idx * self.nchannels
-        flat += self._chan if chans is None else chans
+        flat = idx * self.nrows
+        flat += self._chan if chans is None else self._chan[chans]
         c = np.take(self._coef.reshape(-1, self.degree + 1), flat.ravel(),
                     axis=0)
         c = c.reshape(idx.shape + (self.degree + 1,))

@@ -218,6 +218,14 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     X[:, 0] = x
     Y[:, 0] = yz[:ny]
     z_t = yz[ny:]
+    # channels sharing one entry signal: one history row each (rows `zsel`)
+    zsel = hist.representatives
+    k = hist.unshared(z_t)
+    if k is not None:
+        j = hist.representative(k)
+        raise ValueError(
+            f"shared_entries declares channel {k} to carry channel {j}'s "
+            f"entry, but at t0 they are {z_t[k]:.6g} and {z_t[j]:.6g}")
     ip = 1                               # next output index
 
     def rms(v):
@@ -323,14 +331,20 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             # checked against z computed at theta = 5/8 (the step control
             # sees the delayed values even when z is not a state, e.g. a
             # delayed input)
-            zn = np.empty((5, nd))
-            zn[0] = z_t
-            zn[4] = yz_new[ny:]
+            zn = np.empty((5, hist.nrows))
+            if zsel is None:
+                zn[0] = z_t
+                zn[4] = yz_new[ny:]
+            else:
+                zn[0] = z_t[zsel]
+                zn[4] = yz_new[ny:][zsel]
             xm = dense(_CHECK_NODES)
             for j, th_j in enumerate(_CHECK_NODES):
                 tj = t + th_j * h
                 zj = out(tj, xm[:, j], u_of_t(tj),
                          Wst[5 + j] if neutral else w_zero)[ny:]
+                if zsel is not None:
+                    zj = zj[zsel]
                 if j < 3:
                     zn[j + 1] = zj
                 else:

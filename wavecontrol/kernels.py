@@ -42,9 +42,10 @@ def _load():
         return
 
     @njit(cache=True, nogil=True)
-    def _read(tb, n, coef, tau, rows_t, shifts, cur, out):
+    def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
         m = rows_t.size
         for k in range(tau.size):
+            q = rows[k]
             p0 = cur[k]
             p = p0
             tk = tau[k]
@@ -64,14 +65,14 @@ def _load():
                     th = 0.0
                 elif th > 1.0:
                     th = 1.0
-                v = th * coef[p, k, 4]
-                v += coef[p, k, 3]
+                v = th * coef[p, q, 4]
+                v += coef[p, q, 3]
                 v *= th
-                v += coef[p, k, 2]
+                v += coef[p, q, 2]
                 v *= th
-                v += coef[p, k, 1]
+                v += coef[p, q, 1]
                 v *= th
-                v += coef[p, k, 0]
+                v += coef[p, q, 0]
                 out[r, k] = v
 
     @njit(cache=True, nogil=True)
@@ -93,16 +94,18 @@ def available() -> bool:
     return _state["read"] is not None
 
 
-def read_rows(tb, n, coef, tau, rows_t, shifts, cur, out):
-    """Delayed values at stage times: ``out[r, k] = z_k(rows_t[r] - tau[k])``.
+def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
+    """Delayed values at stage times: ``out[r, k] = z_k(rows_t[r] - tau[k])``,
+    channel k's signal being stored in row ``rows[k]`` of `coef`.
 
     The piece of row r is found walking forward from ``cur[k]`` with the
     index time ``rows_t[r] - tau[k] + shifts[r]``; local times are clipped
     to the piece as in `ChannelHistory.__call__`.  All arrays contiguous:
-    tb (cap + 1,), coef (cap, nchannels, 5), tau (nchannels,), rows_t and
-    shifts (m,), cur (nchannels,) int64, out (m, nchannels).
+    tb (cap + 1,), coef (cap, nrows, 5), rows (nchannels,) int64,
+    tau (nchannels,), rows_t and shifts (m,), cur (nchannels,) int64,
+    out (m, nchannels).
     """
-    _state["read"](tb, n, coef, tau, rows_t, shifts, cur, out)
+    _state["read"](tb, n, coef, rows, tau, rows_t, shifts, cur, out)
 
 
 def advance(tb, n, cur, t_now, tau):

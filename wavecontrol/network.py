@@ -1506,7 +1506,13 @@ class Network:
                         outputs=self.output_labels
                         + _channel_labels(CHANNEL_OUT, nch),
                         name=self.name, **kw)
-        sys = DelaySystem(core, delays_all)
+        # channels leaving the same node output carry one signal: one
+        # history row per sender (memory / fan-out)
+        key = np.concatenate([ch_src, n * m + lch_src]).astype(np.int64)
+        _, first, inv = np.unique(key, return_index=True,
+                                  return_inverse=True)
+        sys = DelaySystem(core, delays_all,
+                          shared_entries=first[inv.reshape(-1)])
         self._cache["vec"] = sys
         self._cache["vec_info"] = dict(Kw=Kw, Ky=Ky, groups=groups)
         return sys
