@@ -4,8 +4,10 @@ The values z_k(t) entering the delay lines are kept as a piecewise
 polynomial in local time theta = (t - t_j) / (t_{j+1} - t_j), one piece per
 accepted integrator step (like scipy's ``OdeSolution``, but one array for all
 channels), so that all delayed values w_k(t) = z_k(t - tau_k) are read in one
-vectorised operation.  Pieces never straddle a tracked breakpoint, so jumps
-(neutral systems) are kept exactly.
+vectorised operation (a compiled loop, `kernels`, for thousands of
+channels).  Pieces never straddle a tracked breakpoint, so jumps (neutral
+systems) are kept exactly.  Channels that carry one signal (a node output
+sent down several delay lines) share one row of storage.
 """
 
 from __future__ import annotations
