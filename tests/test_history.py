@@ -153,3 +153,16 @@ def test_shared_rows_read_like_duplicated_channels(nd):
     bad = rng.standard_normal((nd, 5))
     with pytest.raises(ValueError, match="shares its entry"):
         rows.append(edges[-1], edges[-1] + 0.1, bad)
+
+
+def test_compiled_reads_can_be_switched_off():
+    import os
+    import subprocess
+    import sys
+    env = dict(os.environ, WAVECONTROL_NO_JIT="1")
+    out = subprocess.run(
+        [sys.executable, "-c", "from wavecontrol import kernels, history; "
+         "print(kernels.available(), "
+         "history.ChannelHistory(5000, 4).compiled)"],
+        capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.split() == ["False", "False"]
