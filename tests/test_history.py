@@ -166,3 +166,8 @@ def test_compiled_reads_can_be_switched_off():
          "history.ChannelHistory(5000, 4).compiled)"],
         capture_output=True, text=True, env=env, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_shared_rows_with_no_channels():
+    h = ChannelHistory(0, 4, shared=np.zeros(0, dtype=int))
+    assert h.nrows == 0 and h.unshared(np.zeros(0)) is None

@@ -139,7 +139,7 @@ class ChannelHistory:
     def unshared(self, values: np.ndarray) -> int | None:
         """First channel whose `values` (nchannels, ...) differ from its
         representative's beyond rounding, or None."""
-        if self.representatives is None:
+        if self.representatives is None or self.nchannels == 0:
             return None
         v = values.reshape(self.nchannels, -1)
         mine = v[self.representatives][self._chan]
