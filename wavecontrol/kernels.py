@@ -30,6 +30,51 @@ MIN_CHANNELS = 2048
 _state = {"loaded": False, "read": None, "advance": None}
 
 
+def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
+    # the loop of `read_rows` (compiled by `_load`)
+    m = rows_t.size
+    for k in range(tau.size):
+        q = rows[k]
+        p0 = cur[k]
+        p = p0
+        tk = tau[k]
+        prev = -np.inf
+        for r in range(m):
+            s = rows_t[r] - tk
+            si = s + shifts[r]
+            if si < prev:                   # rows out of order
+                p = p0
+            prev = si
+            while p < n - 1 and tb[p + 1] <= si:
+                p += 1
+            a = tb[p]
+            th = s - a
+            th /= tb[p + 1] - a
+            if th < 0.0:
+                th = 0.0
+            elif th > 1.0:
+                th = 1.0
+            v = th * coef[p, q, 4]
+            v += coef[p, q, 3]
+            v *= th
+            v += coef[p, q, 2]
+            v *= th
+            v += coef[p, q, 1]
+            v *= th
+            v += coef[p, q, 0]
+            out[r, k] = v
+
+
+def _advance(tb, n, cur, t_now, tau):
+    # the loop of `advance`
+    for k in range(tau.size):
+        p = cur[k]
+        si = t_now - tau[k]
+        while p < n - 1 and tb[p + 1] <= si:
+            p += 1
+        cur[k] = p
+
+
 def _load():
     if _state["loaded"]:
         return
@@ -40,51 +85,12 @@ def _load():
         from numba import njit
     except ImportError:                     # pragma: no cover - dependency
         return
-
-    @njit(cache=True, nogil=True)
-    def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
-        m = rows_t.size
-        for k in range(tau.size):
-            q = rows[k]
-            p0 = cur[k]
-            p = p0
-            tk = tau[k]
-            prev = -np.inf
-            for r in range(m):
-                s = rows_t[r] - tk
-                si = s + shifts[r]
-                if si < prev:                   # rows out of order
-                    p = p0
-                prev = si
-                while p < n - 1 and tb[p + 1] <= si:
-                    p += 1
-                a = tb[p]
-                th = s - a
-                th /= tb[p + 1] - a
-                if th < 0.0:
-                    th = 0.0
-                elif th > 1.0:
-                    th = 1.0
-                v = th * coef[p, q, 4]
-                v += coef[p, q, 3]
-                v *= th
-                v += coef[p, q, 2]
-                v *= th
-                v += coef[p, q, 1]
-                v *= th
-                v += coef[p, q, 0]
-                out[r, k] = v
-
-    @njit(cache=True, nogil=True)
-    def _advance(tb, n, cur, t_now, tau):
-        for k in range(tau.size):
-            p = cur[k]
-            si = t_now - tau[k]
-            while p < n - 1 and tb[p + 1] <= si:
-                p += 1
-            cur[k] = p
-
-    _state["read"], _state["advance"] = _read, _advance
+    for name, fn in (("read", _read), ("advance", _advance)):
+        try:
+            _state[name] = njit(cache=True, nogil=True)(fn)
+        except RuntimeError:                # pragma: no cover
+            # no writable cache location: compile in every process
+            _state[name] = njit(nogil=True)(fn)
 
 
 def available() -> bool:
