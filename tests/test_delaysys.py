@@ -243,3 +243,36 @@ def test_broken_sharing_promise_is_an_error_not_a_wrong_answer():
     good = wc.DelaySystem(_fanout_core(), [0.3, 0.7], shared_entries=[0, 0])
     with pytest.raises(ValueError, match="channel 1 shares its entry"):
         wc.simulate(good, T, history=1.0, channel_history=[1.0, 2.0])
+
+
+def test_entry_map_gives_the_pieces_without_output_evaluations():
+    T = np.linspace(0, 4, 41)
+    plain = wc.DelaySystem(_fanout_core(), [0.3, 0.7])
+    mapped = wc.DelaySystem(_fanout_core(), [0.3, 0.7],
+                            entry_map=[[1.0], [1.0]])
+    assert mapped.entry_map.shape == (2, 1) and plain.entry_map is None
+    for kw in ({}, {"fixed_step": 0.05}):
+        a = wc.simulate(plain, T, history=1.0, **kw)
+        b = wc.simulate(mapped, T, history=1.0, **kw)
+        # the same pieces up to rounding (a quartic through five points of
+        # the quartic dense output is that quartic)
+        assert np.max(np.abs(a.outputs - b.outputs)) < 1e-12
+    net = wc.consensus_network(wc.ring_graph(5), delays=0.4)
+    assert net.vectorised().entry_map is not None
+
+
+@pytest.mark.parametrize("M, exc, match", [
+    ([[1.0, 0.0]], ValueError, r"needs \(2, 1\)"),
+    ([["a"], ["b"]], TypeError, "numeric"),
+    ([[np.inf], [1.0]], ValueError, "not finite"),
+])
+def test_entry_map_is_checked(M, exc, match):
+    with pytest.raises(exc, match=match):
+        wc.DelaySystem(_fanout_core(), [0.3, 0.7], entry_map=M)
+
+
+def test_wrong_entry_map_is_an_error_not_a_wrong_answer():
+    wrong = wc.DelaySystem(_fanout_core(), [0.3, 0.7],
+                           entry_map=[[1.0], [2.0]])
+    with pytest.raises(ValueError, match="channel 1's entry is 1"):
+        wc.simulate(wrong, np.linspace(0, 1, 11), history=1.0)

@@ -123,6 +123,24 @@ def _check_shared(shared, nd):
     return a
 
 
+def _check_entry_map(M, nd, nx):
+    if M is None:
+        return None
+    import scipy.sparse as sp
+    try:
+        M = sp.csr_matrix(M, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"entry_map must be a numeric (nchannels, nstates) "
+                        f"matrix: {exc}") from None
+    if M.shape != (nd, nx):
+        raise ValueError(f"entry_map has shape {M.shape}; the system has "
+                         f"{nd} channels and {nx} states, so it needs "
+                         f"({nd}, {nx})")
+    if not np.all(np.isfinite(M.data)):
+        raise ValueError("entry_map has entries that are not finite")
+    return M
+
+
 class DelaySystem(ct.InputOutputSystem):
     """A delay-free python-control core closed by pure delays (LFT form).
 
@@ -145,6 +163,12 @@ class DelaySystem(ct.InputOutputSystem):
         its own representative.  `simulate` then keeps one history per
         distinct entry (memory and work divided by the sharing) and checks
         the promise at t0.
+    entry_map : (nchannels, nstates) array or scipy.sparse matrix, optional
+        Declares that the channel entries are this linear map of the states
+        alone, ``z = entry_map @ x`` (no dependence on t, u or w).
+        `simulate` then takes each channel piece straight from the states'
+        dense output, with no evaluations of the core's outputs, and checks
+        the declaration at t0.
 
     Attributes
     ----------
@@ -169,7 +193,7 @@ class DelaySystem(ct.InputOutputSystem):
     """
 
     def __init__(self, core, delays, *, name: str | None = None,
-                 shared_entries=None):
+                 shared_entries=None, entry_map=None):
         core = _as_iosystem(core, "DelaySystem core")
         if isinstance(core, DelaySystem):
             raise TypeError("DelaySystem core must be delay-free; to add "
@@ -211,6 +235,7 @@ class DelaySystem(ct.InputOutputSystem):
         self._delays = tau
         self._delays.setflags(write=False)
         self._shared = _check_shared(shared_entries, nd)
+        self._entry_map = _check_entry_map(entry_map, nd, core.nstates)
         super().__init__(
             name=core.name, inputs=core.input_labels[:nu],
             outputs=core.output_labels[:ny], states=core.state_labels,
@@ -232,6 +257,12 @@ class DelaySystem(ct.InputOutputSystem):
         """Representative channel of each channel's entry (read-only), or
         None (every channel its own)."""
         return self._shared
+
+    @property
+    def entry_map(self):
+        """The declared map z = entry_map @ x (a scipy.sparse CSR matrix),
+        or None."""
+        return self._entry_map
 
     @property
     def nchannels(self) -> int:

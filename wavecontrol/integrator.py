@@ -121,7 +121,8 @@ class IntegrationResult:
 def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
               x0, timepts, *, rtol, atol, max_step, fixed_step,
               breakpoints, max_steps, max_abs, first_step=None,
-              neutral=True, track_jumps=False, error_norm="max"):
+              neutral=True, track_jumps=False, error_norm="max",
+              entry_map=None):
     """Integrate the LFT from timepts[0] to timepts[-1].
 
     Parameters
@@ -149,6 +150,10 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         Find the jumps of z on the way (at t0 and at each breakpoint) and
         land on their arrival times t + tau_k (neutral systems, where jumps
         do not smooth out).
+    entry_map : scipy.sparse matrix (nd, nx), optional
+        z = entry_map @ x (declared by the system, checked at t0): the
+        channel pieces are then the states' dense output mapped, exactly,
+        with no output evaluations and nothing to check.
     """
     tab = DormandPrince54
     A, C, B, E, P = tab.A, tab.C, tab.B, tab.E, tab.P
@@ -226,6 +231,17 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         raise ValueError(
             f"shared_entries declares channel {k} to carry channel {j}'s "
             f"entry, but at t0 they are {z_t[k]:.6g} and {z_t[j]:.6g}")
+    Cz = None
+    if entry_map is not None and nd and not neutral:
+        zx = entry_map @ x
+        bad = np.flatnonzero(np.abs(zx - z_t) > 1e-12 * (1.0 + np.abs(z_t)))
+        if bad.size:
+            k = int(bad[0])
+            raise ValueError(
+                f"entry_map declares z = entry_map @ x, but at t0 channel "
+                f"{k}'s entry is {z_t[k]:.6g} and entry_map @ x gives "
+                f"{zx[k]:.6g}")
+        Cz = entry_map if zsel is None else entry_map[zsel]
     ip = 1                               # next output index
 
     def rms(v):
@@ -326,7 +342,13 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             pw = np.stack([th, th ** 2, th ** 3, th ** 4])
             return x[:, None] + h * (Q @ pw)
 
-        if nd and np.isfinite(err):
+        if Cz is not None and np.isfinite(err):
+            # channel piece: the mapped dense output, exactly
+            Xc = np.empty((nx, 5))
+            Xc[:, 0] = x
+            np.multiply(Q, h, out=Xc[:, 1:])
+            zcoef = Cz @ Xc
+        elif nd and np.isfinite(err):
             # channel piece: quartic through z at the nodes; its error is
             # checked against z computed at theta = 5/8 (the step control
             # sees the delayed values even when z is not a state, e.g. a

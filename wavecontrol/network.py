@@ -1511,8 +1511,16 @@ class Network:
         key = np.concatenate([ch_src, n * m + lch_src]).astype(np.int64)
         _, first, inv = np.unique(key, return_index=True,
                                   return_inverse=True)
+        # identity node outputs: the entries are states, z = E x, and the
+        # channel pieces come straight from the states' dense output
+        emap = None
+        if single and fast_identity and nx1 == m and lch_src.size == 0 \
+                and nch and not self._discrete:
+            emap = sp.csr_matrix((np.ones(nch), (np.arange(nch), ch_src)),
+                                 shape=(nch, lo))
         sys = DelaySystem(core, delays_all,
-                          shared_entries=first[inv.reshape(-1)])
+                          shared_entries=first[inv.reshape(-1)],
+                          entry_map=emap)
         self._cache["vec"] = sys
         self._cache["vec_info"] = dict(Kw=Kw, Ky=Ky, groups=groups)
         return sys
