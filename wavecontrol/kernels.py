@@ -31,37 +31,53 @@ _state = {"loaded": False, "read": None, "advance": None}
 
 
 def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
-    # the loop of `read_rows` (compiled by `_load`)
+    # the loop of `read_rows` (compiled by `_load`); a piece's bounds and
+    # coefficients are loaded once for the rows that fall in it
     m = rows_t.size
     for k in range(tau.size):
         q = rows[k]
         p0 = cur[k]
         p = p0
         tk = tau[k]
+        a = tb[p]
+        b = tb[p + 1]
+        c0 = coef[p, q, 0]
+        c1 = coef[p, q, 1]
+        c2 = coef[p, q, 2]
+        c3 = coef[p, q, 3]
+        c4 = coef[p, q, 4]
         prev = -np.inf
         for r in range(m):
             s = rows_t[r] - tk
             si = s + shifts[r]
-            if si < prev:                   # rows out of order
+            if si < prev and p != p0:           # rows out of order
                 p = p0
+                b = -np.inf
             prev = si
-            while p < n - 1 and tb[p + 1] <= si:
-                p += 1
-            a = tb[p]
+            if b <= si and p < n - 1 or b == -np.inf:
+                while p < n - 1 and tb[p + 1] <= si:
+                    p += 1
+                a = tb[p]
+                b = tb[p + 1]
+                c0 = coef[p, q, 0]
+                c1 = coef[p, q, 1]
+                c2 = coef[p, q, 2]
+                c3 = coef[p, q, 3]
+                c4 = coef[p, q, 4]
             th = s - a
-            th /= tb[p + 1] - a
+            th /= b - a
             if th < 0.0:
                 th = 0.0
             elif th > 1.0:
                 th = 1.0
-            v = th * coef[p, q, 4]
-            v += coef[p, q, 3]
+            v = th * c4
+            v += c3
             v *= th
-            v += coef[p, q, 2]
+            v += c2
             v *= th
-            v += coef[p, q, 1]
+            v += c1
             v *= th
-            v += coef[p, q, 0]
+            v += c0
             out[r, k] = v
 
 
