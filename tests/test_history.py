@@ -171,3 +171,24 @@ def test_compiled_reads_can_be_switched_off():
 def test_shared_rows_with_no_channels():
     h = ChannelHistory(0, 4, shared=np.zeros(0, dtype=int))
     assert h.nrows == 0 and h.unshared(np.zeros(0)) is None
+
+
+@needs_jit
+def test_threaded_reads_equal_one_thread(monkeypatch):
+    h, edges, rng = _filled(nd=3000, npieces=40, seed=7)
+    tau = rng.uniform(0.05, 1.0, h.nchannels)
+    t, hstep = 2.0, 0.05
+    c = np.array([0.2, 0.3, 0.8, 8 / 9, 1.0])
+    args = (h._tb, h._n, h._coef, h._chan, tau, t + c * hstep,
+            (0.5 - c) * 1e-9 * hstep, h.cursor(t - tau))
+    monkeypatch.setattr(kernels, "MIN_CHANNELS_THREADED", 100)
+    outs = []
+    for nt in ("1", "3"):
+        monkeypatch.setenv("WAVECONTROL_THREADS", nt)
+        out = np.empty((5, h.nchannels))
+        kernels.read_rows(*args, out)
+        outs.append(out)
+    np.testing.assert_array_equal(outs[0], outs[1])
+    monkeypatch.setenv("WAVECONTROL_THREADS", "two")
+    with pytest.raises(ValueError, match="WAVECONTROL_THREADS"):
+        kernels.read_rows(*args, np.empty((5, h.nchannels)))

@@ -13,12 +13,16 @@ numba compiles the loops on first use and caches the machine code next to
 this file (about 1 s once per installation; about 0.3 s to import numba and
 load the cached code in a new process), so they are used only above
 `MIN_CHANNELS` channels, where they pay for themselves within a few
-hundred steps.  Without numba every read takes the numpy path.
+hundred steps.  Without numba every read takes the numpy path.  Reads of
+very many channels are shared between threads on disjoint channel ranges
+(the compiled loop releases the GIL; the threads live for one read, so
+nothing is left running across a fork).
 """
 
 from __future__ import annotations
 
 import os
+import threading
 
 import numpy as np
 
@@ -26,15 +30,35 @@ __all__ = ["MIN_CHANNELS", "available", "read_rows", "advance"]
 
 #: channels from which `ChannelHistory` uses the compiled reads
 MIN_CHANNELS = 2048
+#: channels from which a read is shared between threads (the loop releases
+#: the GIL; one short-lived thread per extra core, at most 4 threads, or
+#: the number in the environment variable WAVECONTROL_THREADS)
+MIN_CHANNELS_THREADED = 8192
+
+
+def _nthreads() -> int:
+    env = os.environ.get("WAVECONTROL_THREADS")
+    if env:
+        try:
+            return max(1, int(env))
+        except ValueError:
+            raise ValueError(f"WAVECONTROL_THREADS must be a whole number "
+                             f">= 1; got {env!r}") from None
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:                  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    return min(cores, 4)
 
 _state = {"loaded": False, "read": None, "advance": None}
 
 
-def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
-    # the loop of `read_rows` (compiled by `_load`); a piece's bounds and
-    # coefficients are loaded once for the rows that fall in it
+def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1):
+    # the loop of `read_rows` over channels k0 <= k < k1 (compiled by
+    # `_load`); a piece's bounds and coefficients are loaded once for the
+    # rows that fall in it
     m = rows_t.size
-    for k in range(tau.size):
+    for k in range(k0, k1):
         q = rows[k]
         p0 = cur[k]
         p = p0
@@ -127,7 +151,23 @@ def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
     tau (nchannels,), rows_t and shifts (m,), cur (nchannels,) int64,
     out (m, nchannels).
     """
-    _state["read"](tb, n, coef, rows, tau, rows_t, shifts, cur, out)
+    fn = _state["read"]
+    nd = tau.size
+    nt = _nthreads() if nd >= MIN_CHANNELS_THREADED else 1
+    if nt == 1:
+        fn(tb, n, coef, rows, tau, rows_t, shifts, cur, out, 0, nd)
+        return
+    # disjoint channel ranges, one per thread (the arrays are only read,
+    # and `out` is written in disjoint columns)
+    cuts = np.linspace(0, nd, nt + 1).astype(np.int64)
+    extra = [threading.Thread(target=fn, args=(
+        tb, n, coef, rows, tau, rows_t, shifts, cur, out, int(cuts[j]),
+        int(cuts[j + 1]))) for j in range(1, nt)]
+    for th in extra:
+        th.start()
+    fn(tb, n, coef, rows, tau, rows_t, shifts, cur, out, 0, int(cuts[1]))
+    for th in extra:
+        th.join()
 
 
 def advance(tb, n, cur, t_now, tau):

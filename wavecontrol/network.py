@@ -1451,10 +1451,20 @@ class Network:
             return np.concatenate([s_._out(t, x[sl], np.empty(0))
                                    for s_, sl in lsys])
 
+        # Ky is often diagonal (the -sum K self terms, no zero-delay links):
+        # then a product with its diagonal
+        Ky_diag = Ky.diagonal() if Ky.nnz == np.count_nonzero(
+            Ky.diagonal()) else None
+
         def coupling(t, x, w, yf, yl):
-            uc = Ky @ yf
             if nch:
-                uc += Kw @ w
+                uc = Kw @ w
+                if Ky_diag is not None:
+                    uc += Ky_diag * yf
+                else:
+                    uc += Ky @ yf
+            else:
+                uc = Ky @ yf
             if Kly is not None:
                 uc += Kly @ yl
             if has_const:
