@@ -52,11 +52,11 @@ def core_evaluator(core, params=None):
         rhs, outf = _leaf_functions(core, prm)
 
         def rhs_out(t, x, u, w, want_out=True):
-            uw = np.concatenate([u, w])
+            uw = np.concatenate([u, w]) if u.size else w
             return rhs(t, x, uw), outf(t, x, uw) if want_out else None
 
         def out(t, x, u, w):
-            return outf(t, x, np.concatenate([u, w]))
+            return outf(t, x, np.concatenate([u, w]) if u.size else w)
         return rhs_out, out
     if isinstance(core, ct.InterconnectedSystem) and all(
             hasattr(core, a) for a in ("connect_map", "input_map",
