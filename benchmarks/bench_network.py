@@ -16,8 +16,12 @@ resident memory is its own.
    ratio at matched accuracy: for each jitcdde run, the fastest
    wavecontrol run that is at least as accurate.
 
-    python benchmarks/bench_network.py [--quick] [--accuracy]
+    python benchmarks/bench_network.py [--quick] [--accuracy] [--repeat N]
         [--no-jitcdde] [--no-100k]
+
+With ``--repeat N`` each n = 10,000 case runs N times (alternating, each in
+a fresh process) and the table gives the median end-to-end time and the
+range: on a shared machine single runs vary by tens of percent.
 """
 
 from __future__ import annotations
@@ -176,6 +180,8 @@ def main():
     ap.add_argument("--accuracy", action="store_true",
                     help="errors of the n = 10,000 runs (rtol 1e-10 "
                     "references, several minutes)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs of each n = 10,000 case (median reported)")
     ap.add_argument("--no-jitcdde", action="store_true")
     ap.add_argument("--no-100k", action="store_true")
     ap.add_argument("--error-norm", default="max", choices=["max", "rms"],
@@ -203,23 +209,36 @@ def main():
             print(f"reference {kind} n = 10,000 (rtol 1e-10): "
                   f"{time.perf_counter() - t0:.0f} s")
     print("\n| network | n | channels | rtol | build s | simulate s | "
-          "end-to-end s | peak RSS MB (after imports) | max error | "
-          "spread 0 -> 20 s |")
+          "end-to-end s (median, range) | peak RSS MB (after imports) | "
+          "max error | spread 0 -> 20 s |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     cases = [(kind, 10_000, rtol) for rtol in rtols
              for kind in ("ring", "lattice")]
+    runs = {c: [] for c in cases}
+    for _ in range(max(1, a.repeat)):
+        for kind, n, rtol in cases:
+            res = run_sub(kind, n, rtol, a.error_norm, ref=refs.get(kind))
+            if res is not None:
+                runs[(kind, n, rtol)].append(res)
     if not (a.quick or a.no_100k):
-        cases += [(kind, 100_000, 1e-6) for kind in ("ring", "lattice")]
+        for kind in ("ring", "lattice"):
+            c = (kind, 100_000, 1e-6)
+            cases.append(c)
+            res = run_sub(kind, 100_000, 1e-6, a.error_norm)
+            runs[c] = [res] if res is not None else []
     for kind, n, rtol in cases:
-        res = run_sub(kind, n, rtol, a.error_norm,
-                      ref=refs.get(kind) if n == 10_000 else None)
-        if res is None:
+        rs = runs[(kind, n, rtol)]
+        if not rs:
             print(f"| {kind} | {n} | failed | | | | | | | |")
             continue
+        tot = sorted(r["total_s"] for r in rs)
+        res = sorted(rs, key=lambda r: r["total_s"])[len(rs) // 2]
+        span = f" ({tot[0]:.2f}-{tot[-1]:.2f}, {len(rs)} runs)" \
+            if len(rs) > 1 else ""
         err = "" if res["error"] is None else f"{res['error']:.1e}"
         print(f"| {kind} | {res['n']:,} | {res['channels']:,} | {rtol:g} | "
               f"{res['build_s']:.2f} | {res['sim_s']:.2f} | "
-              f"{res['total_s']:.2f} | {res['rss_peak_MB']:.0f} "
+              f"{res['total_s']:.2f}{span} | {res['rss_peak_MB']:.0f} "
               f"({res['rss_after_import_MB']:.0f}) | {err} | "
               f"{res['spread0']:.2f} -> {res['spread_end']:.2e} |",
               flush=True)
