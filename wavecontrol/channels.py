@@ -255,8 +255,8 @@ def wave_channel(form: str, G12, G21, k12: float | None = None,
             if v is None:
                 raise TypeError(f"wave_channel: the {form!r} form needs {nm} "
                                 f"(a wave gain > 0)")
-        k12 = check_positive(k12, "k12", f" (wave gain of node 2)")
-        k21 = check_positive(k21, "k21", f" (wave gain of node 1)")
+        k12 = check_positive(k12, "k12", " (wave gain of node 2)")
+        k21 = check_positive(k21, "k21", " (wave gain of node 1)")
         g1, g2 = k21, k12
     T12 = _check_line_delays(T12, "T12", p)
     T21 = _check_line_delays(T21, "T21", p)

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.optimize as opt
 import control as ct
 
-from .linear import _LFT, _lft_data, _check_kwargs, _is_delay_system
+from .linear import _LFT, _lft_data, _check_kwargs
 
 __all__ = ["frequency_response", "allmargin", "stability_margins",
            "AllMargins"]

@@ -26,7 +26,8 @@ import threading
 
 import numpy as np
 
-__all__ = ["MIN_CHANNELS", "available", "read_rows", "advance"]
+__all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "available",
+           "read_rows", "advance"]
 
 #: channels from which `ChannelHistory` uses the compiled reads
 MIN_CHANNELS = 2048
@@ -49,6 +50,7 @@ def _nthreads() -> int:
     except AttributeError:                  # pragma: no cover - not Linux
         cores = os.cpu_count() or 1
     return min(cores, 4)
+
 
 _state = {"loaded": False, "read": None, "advance": None}
 

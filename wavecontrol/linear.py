@@ -25,8 +25,8 @@ plain python-control system without delays.
 from __future__ import annotations
 
 import numbers
-from dataclasses import dataclass, field, replace
-from typing import Any, Optional, Sequence
+from dataclasses import dataclass, replace
+from typing import Any, Optional
 
 import numpy as np
 import control as ct

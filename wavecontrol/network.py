@@ -757,7 +757,6 @@ class Network:
         return int(self._key_order[p])
 
     def _parse_gains(self, gain, gain_factor, L):
-        m = self.m
         if gain_factor is not None:
             if not (isinstance(gain, (int, float)) and gain == 1.0):
                 raise ValueError("give either gain or gain_factor, not both")
@@ -1313,7 +1312,6 @@ class Network:
         if "vec" in self._cache:
             return self._cache["vec"]
         n, m = self.n, self.m
-        L = self.nlinks
         src, dst = self.link_src, self.link_dst
         K = self.link_gains
         T = self.link_delays

@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field, replace
-from typing import Optional, Sequence
+from typing import Optional
 
 import numpy as np
 import scipy.linalg as sla
@@ -851,10 +851,8 @@ def _ig_eigenvalues(lft, region, N, dense_max, num, strong):
     kmax = min(dim - 2, 800)
     ops = {}
     found, y, covered, shifts = [], 0.0, 0.0, 0
-    h_last = None
     while True:
         sigma = c + 1j * y
-        key = (y == 0)
         if y == 0:
             op = ops.get(0) or _IGShiftInvert(lft, N, c)
             ops[0] = op
