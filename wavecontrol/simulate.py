@@ -443,6 +443,14 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     small steps (cost, not error).  Discrete-time systems are stepped
     exactly with integer sample delays.  Stiff cores are not the target:
     the method is explicit.
+
+    For thousands of channels the delay lines are read by a compiled loop
+    (numba; threads for very many channels, see `wavecontrol.kernels`).  A
+    core built for a large network can declare two facts on its
+    `DelaySystem`: channels that carry one signal (``shared_entries``: one
+    history row per signal) and entries that are a linear map of the states
+    (``entry_map``: the channel pieces come from the states' dense output).
+    `Network`'s vectorised path declares both.
     """
     if not isinstance(sys, DelaySystem):
         sys = DelaySystem(_as_iosystem(sys, "simulate"), [])
