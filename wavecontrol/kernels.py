@@ -65,22 +65,17 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1):
         p0 = cur[k]
         p = p0
         tk = tau[k]
-        a = tb[p]
-        b = tb[p + 1]
-        c0 = coef[p, q, 0]
-        c1 = coef[p, q, 1]
-        c2 = coef[p, q, 2]
-        c3 = coef[p, q, 3]
-        c4 = coef[p, q, 4]
+        a = c0 = c1 = c2 = c3 = c4 = 0.0
+        b = -np.inf                             # nothing loaded yet
         prev = -np.inf
         for r in range(m):
             s = rows_t[r] - tk
             si = s + shifts[r]
-            if si < prev and p != p0:           # rows out of order
+            if si < prev:                       # rows out of order
                 p = p0
                 b = -np.inf
             prev = si
-            if b <= si and p < n - 1 or b == -np.inf:
+            if b == -np.inf or (b <= si and p < n - 1):
                 while p < n - 1 and tb[p + 1] <= si:
                     p += 1
                 a = tb[p]
