@@ -276,3 +276,21 @@ def test_wrong_entry_map_is_an_error_not_a_wrong_answer():
                            entry_map=[[1.0], [2.0]])
     with pytest.raises(ValueError, match="channel 1's entry is 1"):
         wc.simulate(wrong, np.linspace(0, 1, 11), history=1.0)
+
+
+def test_entry_map_on_a_neutral_core_is_refused():
+    core = ct.nlsys(lambda t, x, u, p: -x + u[0],
+                    lambda t, x, u, p: np.array([x[0], x[0] + 0.5 * u[0]]),
+                    inputs=1, outputs=2, states=1, name="refl")
+    sys_ = wc.DelaySystem(core, [0.3], entry_map=[[1.0]])
+    with pytest.raises(ValueError, match="depend on the delayed values"):
+        wc.simulate(sys_, np.linspace(0, 1, 11), history=1.0)
+
+
+def test_declarations_survive_new_delays():
+    s = wc.DelaySystem(_fanout_core(), [0.3, 0.7], shared_entries=[0, 0],
+                       entry_map=[[1.0], [1.0]])
+    t = s.with_delays([0.4, 0.5])
+    np.testing.assert_array_equal(t.shared_entries, [0, 0])
+    assert (t.entry_map != s.entry_map).nnz == 0
+    np.testing.assert_array_equal(t.delays, [0.4, 0.5])

@@ -16,7 +16,17 @@ import numpy as np
 
 from . import kernels
 
-__all__ = ["ChannelHistory"]
+__all__ = ["ChannelHistory", "first_mismatch"]
+
+
+def first_mismatch(a: np.ndarray, b: np.ndarray) -> int | None:
+    """First row k where `a` and `b` (same shape, rows first) differ beyond
+    rounding (1e-12 relative to 1 + |a|), or None."""
+    a = a.reshape(a.shape[0], -1)
+    b = b.reshape(a.shape)
+    bad = np.flatnonzero(np.any(np.abs(a - b) > 1e-12 * (1.0 + np.abs(a)),
+                                axis=1))
+    return int(bad[0]) if bad.size else None
 
 
 class ChannelHistory:
@@ -142,10 +152,7 @@ class ChannelHistory:
         if self.representatives is None or self.nchannels == 0:
             return None
         v = values.reshape(self.nchannels, -1)
-        mine = v[self.representatives][self._chan]
-        bad = np.flatnonzero(np.any(np.abs(v - mine) > 1e-12 * (
-            1.0 + np.abs(v)), axis=1))
-        return int(bad[0]) if bad.size else None
+        return first_mismatch(v, v[self.representatives][self._chan])
 
     def advance(self, idx, si):
         """Piece numbers `idx` moved forward until each piece holds si

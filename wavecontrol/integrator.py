@@ -23,7 +23,7 @@ import numpy as np
 
 import heapq
 
-from .history import ChannelHistory
+from .history import ChannelHistory, first_mismatch
 
 __all__ = ["DormandPrince54", "IntegrationResult", "integrate",
            "propagate_breakpoints"]
@@ -232,11 +232,15 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             f"shared_entries declares channel {k} to carry channel {j}'s "
             f"entry, but at t0 they are {z_t[k]:.6g} and {z_t[j]:.6g}")
     Cz = None
-    if entry_map is not None and nd and not neutral:
+    if entry_map is not None and nd:
+        if neutral:
+            raise ValueError(
+                "entry_map declares the channel entries a map of the states "
+                "alone, but they depend on the delayed values w (a neutral "
+                "system): drop entry_map")
         zx = entry_map @ x
-        bad = np.flatnonzero(np.abs(zx - z_t) > 1e-12 * (1.0 + np.abs(z_t)))
-        if bad.size:
-            k = int(bad[0])
+        k = first_mismatch(z_t, zx)
+        if k is not None:
             raise ValueError(
                 f"entry_map declares z = entry_map @ x, but at t0 channel "
                 f"{k}'s entry is {z_t[k]:.6g} and entry_map @ x gives "
