@@ -102,7 +102,7 @@ def test_compiled_reads_are_bit_identical_to_numpy(rows):
     ref = h(s, s + shifts[:, None], start=start.copy())
     out = np.empty_like(ref)
     kernels.read_rows(h._tb, h._n, h._coef, h._chan, tau, rows_t, shifts,
-                      start, out)
+                      start, out, h._sub())
     np.testing.assert_array_equal(out, ref)
     # and the cursor walk
     cur = h.cursor(t - 0.4 - tau)
@@ -186,9 +186,52 @@ def test_threaded_reads_equal_one_thread(monkeypatch):
     for nt in ("1", "3"):
         monkeypatch.setenv("WAVECONTROL_THREADS", nt)
         out = np.empty((5, h.nchannels))
-        kernels.read_rows(*args, out)
+        kernels.read_rows(*args, out, h._sub())
         outs.append(out)
     np.testing.assert_array_equal(outs[0], outs[1])
     monkeypatch.setenv("WAVECONTROL_THREADS", "two")
     with pytest.raises(ValueError, match="WAVECONTROL_THREADS"):
-        kernels.read_rows(*args, np.empty((5, h.nchannels)))
+        kernels.read_rows(*args, np.empty((5, h.nchannels)), h._sub())
+
+
+@pytest.mark.parametrize("nd", [40, 2100])           # numpy and compiled
+def test_sub_pieces_replace_their_rows_piece_in_every_read(nd):
+    # rows 3 and 7 split the piece [1, 2] at 1.25 / (1.5, 1.6): reads there
+    # must follow the sub-pieces' own polynomials (checked by hand), the
+    # other rows their piece; and pruning old pieces keeps them
+    rng = np.random.default_rng(11)
+    h = ChannelHistory(nd, 4, capacity=4, keep=3.5)
+    whole = rng.standard_normal((nd, 5))
+    h.append(0.0, 1.0, rng.standard_normal((nd, 5)))
+    subs = [(3, 1.0, 1.25), (3, 1.25, 2.0), (7, 1.0, 1.5), (7, 1.5, 1.6),
+            (7, 1.6, 2.0)]
+    sc = rng.standard_normal((len(subs), 5))
+    h.append(1.0, 2.0, whole, sub=(
+        [r for r, _, _ in subs], [a for _, a, _ in subs],
+        [b for _, _, b in subs], sc))
+    assert h.nsub == 5
+
+    def want(k, s):
+        for e, (r, a, b) in enumerate(subs):
+            if r == k and a <= s <= b:
+                return np.polyval(sc[e][::-1], (s - a) / (b - a))
+        return np.polyval(whole[k][::-1], s - 1.0)
+
+    t = np.array([1.1, 1.3, 1.55, 1.62, 1.9])       # stage-like rows
+    tau = np.zeros(nd)
+    shifts = np.zeros(t.size)
+    for rnd in range(2):
+        got_rows = h.read_rows(t, shifts, tau, h.cursor(t[0] - tau))
+        got_call = h(np.repeat(t[:, None], nd, axis=1))
+        for k in (0, 3, 7, nd - 1):
+            ref = [want(k, s) for s in t]
+            np.testing.assert_allclose(got_rows[:, k], ref, rtol=1e-13,
+                                       atol=1e-13)
+            np.testing.assert_allclose(got_call[:, k], ref, rtol=1e-13,
+                                       atol=1e-13)
+        np.testing.assert_array_equal(got_rows, got_call)
+        if rnd == 0:
+            # fill the store: the first piece goes, the split one stays
+            for j in range(2, 5):
+                h.append(float(j), j + 1.0, rng.standard_normal((nd, 5)))
+            assert h.shifted == 1 and h.nsub == 5 and h.t_start == 1.0

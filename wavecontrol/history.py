@@ -7,7 +7,9 @@ channels), so that all delayed values w_k(t) = z_k(t - tau_k) are read in one
 vectorised operation (a compiled loop, `kernels`, for thousands of
 channels).  Pieces never straddle a tracked breakpoint, so jumps (neutral
 systems) are kept exactly.  Channels that carry one signal (a node output
-sent down several delay lines) share one row of storage.
+sent down several delay lines) share one row of storage.  A row may split
+a piece into sub-pieces of its own (a signal with a kink inside the step,
+see `kinks`), which its reads then use instead of the piece.
 """
 
 from __future__ import annotations
@@ -76,6 +78,12 @@ class ChannelHistory:
         self._coef = np.empty((cap, self.nrows, self.degree + 1))
         self._n = 0
         self._dropped = 0
+        # sub-pieces: key = piece * nrows + row, sorted by (key, start)
+        self._skey = np.empty(0, dtype=np.int64)
+        self._sta = np.empty(0)
+        self._stb = np.empty(0)
+        self._scoef = np.empty((0, self.degree + 1))
+        self._ns = 0
         # compiled reads for many channels (see `kernels`)
         self.compiled = (self.degree == 4
                          and self.nchannels >= kernels.MIN_CHANNELS
@@ -93,11 +101,16 @@ class ChannelHistory:
     def t_end(self) -> float:
         return float(self._tb[self._n])
 
-    def append(self, t0: float, t1: float, coef: np.ndarray) -> None:
+    def append(self, t0: float, t1: float, coef: np.ndarray,
+               sub=None) -> None:
         """Add the piece [t0, t1] with coefficients `coef` (nchannels, deg+1),
         or (nrows, deg+1): the rows of the `representatives` only.
 
-        `t0` must equal the end of the previous piece.
+        `t0` must equal the end of the previous piece.  `sub`, optional:
+        sub-pieces ``(rows, starts, ends, coefs)`` that replace the piece
+        for the rows listed (storage rows, each listed row's sub-pieces
+        covering [t0, t1] in order; coefficients in the sub-piece's own
+        local time), sorted by row and start.
         """
         n = self._n
         if n and t0 != self._tb[n]:
@@ -119,7 +132,30 @@ class ChannelHistory:
                     f"{self.representative(k)} but is given another "
                     f"history on [{t0:g}, {t1:g}]")
             self._coef[n] = coef[self.representatives]
+        if sub is not None and len(sub[0]):
+            self._add_sub(n, *sub)
         self._n = n + 1
+
+    def _add_sub(self, piece, rows, ta, tb, coefs):
+        rows = np.asarray(rows, dtype=np.int64)
+        ne, ns = rows.size, self._ns
+        if ns + ne > self._skey.size:
+            cap = max(2 * self._skey.size, ns + ne, 64)
+            for name in ("_skey", "_sta", "_stb", "_scoef"):
+                old = getattr(self, name)
+                new = np.empty((cap,) + old.shape[1:], dtype=old.dtype)
+                new[:ns] = old[:ns]
+                setattr(self, name, new)
+        self._skey[ns:ns + ne] = piece * self.nrows + rows
+        self._sta[ns:ns + ne] = ta
+        self._stb[ns:ns + ne] = tb
+        self._scoef[ns:ns + ne] = coefs
+        self._ns = ns + ne
+
+    @property
+    def nsub(self) -> int:
+        """Number of sub-pieces stored."""
+        return self._ns
 
     def _make_room(self, t_now: float) -> None:
         n = self._n
@@ -132,6 +168,15 @@ class ChannelHistory:
             self._coef[:n - old] = self._coef[old:n]
             self._n = n - old
             self._dropped += old
+            if self._ns:
+                ns = self._ns
+                lo = int(np.searchsorted(self._skey[:ns], old * self.nrows))
+                keep = ns - lo
+                self._skey[:keep] = self._skey[lo:ns] - old * self.nrows
+                for name in ("_sta", "_stb", "_scoef"):
+                    a = getattr(self, name)
+                    a[:keep] = a[lo:ns]
+                self._ns = keep
         else:
             cap = 2 * self._coef.shape[0]
             tb = np.empty(cap + 1)
@@ -180,13 +225,45 @@ class ChannelHistory:
         if self.compiled:
             out = np.empty((rows_t.size, self.nchannels))
             kernels.read_rows(self._tb, self._n, self._coef, self._chan,
-                              tau, rows_t, shifts, start, out)
+                              tau, rows_t, shifts, start, out, self._sub())
             return out
         s = rows_t[:, None] - tau
         si = s + shifts[:, None]
         if rows_t.size > 1 and np.all(np.diff(rows_t + shifts) >= 0):
             return self.read_sorted(s, si, start)
         return self(s, si, start=start)
+
+    def _sub(self):
+        ns = self._ns
+        return (self._skey[:ns], self._sta[:ns], self._stb[:ns],
+                self._scoef[:ns])
+
+    def _split(self, val, s, si, idx, rows):
+        """Values of the rows split into sub-pieces (in place in `val`):
+        idx, rows broadcast with s and si."""
+        ns = self._ns
+        if ns == 0:
+            return val
+        skey, sta, stb, scoef = self._sub()
+        key = np.broadcast_to(idx * self.nrows + rows, s.shape).ravel()
+        pos = np.searchsorted(skey, key)
+        hit = np.flatnonzero(skey[np.minimum(pos, ns - 1)] == key)
+        if hit.size == 0:
+            return val
+        vf, sf, sif = val.reshape(-1), s.ravel(), si.ravel()
+        d = self.degree
+        for i in hit:
+            e, kq, ti = pos[i], key[i], sif[i]
+            while e + 1 < ns and skey[e + 1] == kq and sta[e + 1] <= ti:
+                e += 1
+            th = (sf[i] - sta[e]) / (stb[e] - sta[e])
+            th = min(max(th, 0.0), 1.0)
+            v = scoef[e, d] * th
+            for j in range(d - 1, 0, -1):
+                v += scoef[e, j]
+                v *= th
+            vf[i] = v + scoef[e, 0]
+        return val
 
     def advance_to(self, idx: np.ndarray, t_now: float,
                    tau: np.ndarray) -> np.ndarray:
@@ -215,11 +292,12 @@ class ChannelHistory:
                               chans=k2)
             k1 = np.flatnonzero(same)
             if k1.size:
-                out[:, k1] = self._one_piece(s[:, k1], first[k1], k1)
+                out[:, k1] = self._one_piece(s[:, k1], s_index[:, k1],
+                                             first[k1], k1)
             return out
-        return self._one_piece(s, first, None)
+        return self._one_piece(s, s_index, first, None)
 
-    def _one_piece(self, s, p, chans):
+    def _one_piece(self, s, si, p, chans):
         tb = self._tb
         d1 = self.degree + 1
         rows = self._chan if chans is None else self._chan[chans]
@@ -235,7 +313,7 @@ class ChannelHistory:
             val += c[j]
             val *= theta
         val += c[0]
-        return val
+        return self._split(val, s, si, p, rows)
 
     def __call__(self, s: np.ndarray, s_index: np.ndarray | None = None,
                  start: np.ndarray | None = None, chans=None) -> np.ndarray:
@@ -282,7 +360,8 @@ class ChannelHistory:
         for j in range(self.degree - 1, -1, -1):
             val *= theta
             val += c[..., j]
-        return val
+        rows = self._chan if chans is None else self._chan[chans]
+        return self._split(val, s, si, idx, rows)
 
     def cursor(self, s: np.ndarray) -> np.ndarray:
         """Per-channel index of the piece containing s[k] (binary search)."""

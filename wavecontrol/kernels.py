@@ -55,11 +55,15 @@ def _nthreads() -> int:
 _state = {"loaded": False, "read": None, "advance": None}
 
 
-def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1):
+def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1,
+          skey, sta, stb, scoef):
     # the loop of `read_rows` over channels k0 <= k < k1 (compiled by
     # `_load`); a piece's bounds and coefficients are loaded once for the
-    # rows that fall in it
+    # rows that fall in it, and its sub-pieces for this row, if any, are
+    # found once (binary search in the sorted keys)
     m = rows_t.size
+    nrows = coef.shape[1]
+    ns = skey.size
     for k in range(k0, k1):
         q = rows[k]
         p0 = cur[k]
@@ -68,6 +72,7 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1):
         a = c0 = c1 = c2 = c3 = c4 = 0.0
         b = -np.inf                             # nothing loaded yet
         prev = -np.inf
+        key = e0 = -1
         for r in range(m):
             s = rows_t[r] - tk
             si = s + shifts[r]
@@ -85,6 +90,34 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1):
                 c2 = coef[p, q, 2]
                 c3 = coef[p, q, 3]
                 c4 = coef[p, q, 4]
+                e0 = -1
+                if ns:
+                    key = p * nrows + q
+                    lo = 0
+                    hi = ns
+                    while lo < hi:
+                        mid = (lo + hi) // 2
+                        if skey[mid] < key:
+                            lo = mid + 1
+                        else:
+                            hi = mid
+                    if lo < ns and skey[lo] == key:
+                        e0 = lo
+            if e0 >= 0:
+                e = e0
+                while e + 1 < ns and skey[e + 1] == key and sta[e + 1] <= si:
+                    e += 1
+                th = (s - sta[e]) / (stb[e] - sta[e])
+                th = min(max(th, 0.0), 1.0)
+                v = scoef[e, 4] * th
+                v += scoef[e, 3]
+                v *= th
+                v += scoef[e, 2]
+                v *= th
+                v += scoef[e, 1]
+                v *= th
+                out[r, k] = v + scoef[e, 0]
+                continue
             th = s - a
             th /= b - a
             if th < 0.0:
@@ -137,7 +170,7 @@ def available() -> bool:
     return _state["read"] is not None
 
 
-def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
+def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub):
     """Delayed values at stage times: ``out[r, k] = z_k(rows_t[r] - tau[k])``,
     channel k's signal being stored in row ``rows[k]`` of `coef`.
 
@@ -146,23 +179,25 @@ def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out):
     to the piece as in `ChannelHistory.__call__`.  All arrays contiguous:
     tb (cap + 1,), coef (cap, nrows, 5), rows (nchannels,) int64,
     tau (nchannels,), rows_t and shifts (m,), cur (nchannels,) int64,
-    out (m, nchannels).
+    out (m, nchannels); ``sub = (keys, starts, ends, coefs)`` the
+    history's sub-pieces (see `ChannelHistory.append`).
     """
     fn = _state["read"]
     nd = tau.size
     nt = _nthreads() if nd >= MIN_CHANNELS_THREADED else 1
     if nt == 1:
-        fn(tb, n, coef, rows, tau, rows_t, shifts, cur, out, 0, nd)
+        fn(tb, n, coef, rows, tau, rows_t, shifts, cur, out, 0, nd, *sub)
         return
     # disjoint channel ranges, one per thread (the arrays are only read,
     # and `out` is written in disjoint columns)
     cuts = np.linspace(0, nd, nt + 1).astype(np.int64)
     extra = [threading.Thread(target=fn, args=(
         tb, n, coef, rows, tau, rows_t, shifts, cur, out, int(cuts[j]),
-        int(cuts[j + 1]))) for j in range(1, nt)]
+        int(cuts[j + 1]), *sub)) for j in range(1, nt)]
     for th in extra:
         th.start()
-    fn(tb, n, coef, rows, tau, rows_t, shifts, cur, out, 0, int(cuts[1]))
+    fn(tb, n, coef, rows, tau, rows_t, shifts, cur, out, 0, int(cuts[1]),
+       *sub)
     for th in extra:
         th.join()
 
