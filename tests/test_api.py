@@ -12,7 +12,7 @@ import wavecontrol as wc
 MODULES = [m.name for m in pkgutil.iter_modules(wc.__path__)
            if not m.name.startswith("_") and m.name not in
            ("cli", "paper", "testing", "history", "integrator",
-            "kernels")]
+            "kernels", "kinks")]
 
 
 @pytest.mark.parametrize("modname", MODULES)

@@ -202,7 +202,8 @@ def test_sub_pieces_replace_their_rows_piece_in_every_read(nd):
     rng = np.random.default_rng(11)
     h = ChannelHistory(nd, 4, capacity=4, keep=3.5)
     whole = rng.standard_normal((nd, 5))
-    h.append(0.0, 1.0, rng.standard_normal((nd, 5)))
+    before = rng.standard_normal((nd, 5))
+    h.append(0.0, 1.0, before)
     subs = [(3, 1.0, 1.25), (3, 1.25, 2.0), (7, 1.0, 1.5), (7, 1.5, 1.6),
             (7, 1.6, 2.0)]
     sc = rng.standard_normal((len(subs), 5))
@@ -215,21 +216,32 @@ def test_sub_pieces_replace_their_rows_piece_in_every_read(nd):
         for e, (r, a, b) in enumerate(subs):
             if r == k and a <= s <= b:
                 return np.polyval(sc[e][::-1], (s - a) / (b - a))
-        return np.polyval(whole[k][::-1], s - 1.0)
+        return np.polyval((whole if s >= 1 else before)[k][::-1], s % 1.0)
 
     t = np.array([1.1, 1.3, 1.55, 1.62, 1.9])       # stage-like rows
-    tau = np.zeros(nd)
     shifts = np.zeros(t.size)
     for rnd in range(2):
+        tau = np.zeros(nd)
+        if rnd == 0:
+            tau[::2] = 0.15           # even channels straddle two pieces
         got_rows = h.read_rows(t, shifts, tau, h.cursor(t[0] - tau))
-        got_call = h(np.repeat(t[:, None], nd, axis=1))
-        for k in (0, 3, 7, nd - 1):
-            ref = [want(k, s) for s in t]
+        got_call = h(t[:, None] - tau)
+        for k in (0, 3, 6, 7, nd - 1):
+            ref = [want(k, s) for s in t - tau[k]]
             np.testing.assert_allclose(got_rows[:, k], ref, rtol=1e-13,
                                        atol=1e-13)
             np.testing.assert_allclose(got_call[:, k], ref, rtol=1e-13,
                                        atol=1e-13)
         np.testing.assert_array_equal(got_rows, got_call)
+        # per-channel times for a subset of channels (sub-steps' reads)
+        chans = np.arange(1, nd, 2)
+        S = t[:, None] + rng.uniform(-0.05, 0.05, chans.size)
+        got_at = h.read_at(S, S, chans, h.cursor(S[0]))
+        np.testing.assert_array_equal(got_at, h(S, chans=chans))
+        for j in (1, 3, 7 // 2):
+            np.testing.assert_allclose(
+                got_at[:, j], [want(chans[j], v) for v in S[:, j]],
+                rtol=1e-13, atol=1e-13)
         if rnd == 0:
             # fill the store: the first piece goes, the split one stays
             for j in range(2, 5):

@@ -141,6 +141,56 @@ def _check_entry_map(M, nd, nx):
     return M
 
 
+def _check_state_blocks(blocks, nd, nx, nu, entry_map):
+    if blocks is None:
+        return None
+    try:
+        sb, cb = blocks
+    except (TypeError, ValueError):
+        raise TypeError("state_blocks must be a pair (state_block, "
+                        "channel_block) of integer arrays") from None
+    out = []
+    for name, a, n in (("state_block", sb, nx), ("channel_block", cb, nd)):
+        a = np.asarray(a)
+        if a.shape != (n,) or (n and not np.issubdtype(a.dtype, np.integer)):
+            raise ValueError(f"state_blocks: {name} must be {n} integers "
+                             f"(one block number per "
+                             f"{'state' if name[0] == 's' else 'channel'});"
+                             f" got shape {a.shape}, dtype {a.dtype}")
+        if n and a.min() < 0:
+            raise ValueError(f"state_blocks: {name} has the negative block "
+                             f"number {a.min()}")
+        a = a.astype(np.int64)
+        a.setflags(write=False)
+        out.append(a)
+    missing = np.setdiff1d(out[1], out[0])
+    if missing.size:
+        raise ValueError(f"state_blocks: channels are received by block "
+                         f"{missing[0]}, which has no states")
+    if nu:
+        raise ValueError(f"state_blocks needs a core without external "
+                         f"inputs (it has {nu}): a block's derivative may "
+                         "depend only on its states and delayed values")
+    if entry_map is None:
+        raise ValueError("state_blocks needs entry_map (the channel entries "
+                         "as a map of the states)")
+    if entry_map.nnz:
+        rows = np.repeat(np.arange(nd), np.diff(entry_map.indptr))
+        blk = out[0][entry_map.indices]
+        lo = np.full(nd, np.iinfo(np.int64).max)
+        hi = np.full(nd, -1)
+        np.minimum.at(lo, rows, blk)
+        np.maximum.at(hi, rows, blk)
+        bad = np.flatnonzero((hi >= 0) & (lo != hi))
+        if bad.size:
+            k = bad[0]
+            raise ValueError(
+                f"state_blocks: entry_map row {k} reads the states of blocks "
+                f"{lo[k]} and {hi[k]}; each channel entry must be a map of "
+                "one block's states")
+    return tuple(out)
+
+
 class DelaySystem(ct.InputOutputSystem):
     """A delay-free python-control core closed by pure delays (LFT form).
 
@@ -169,6 +219,15 @@ class DelaySystem(ct.InputOutputSystem):
         `simulate` then takes each channel piece straight from the states'
         dense output, with no evaluations of the core's outputs, and checks
         the declaration at t0.
+    state_blocks : (state_block, channel_block), optional
+        Declares that the states form blocks (``state_block[i]``: block of
+        state i) that interact only through the delay lines: block b's
+        derivative depends on its own states and on the delayed values of
+        the channels it receives (``channel_block[k] == b``), not on other
+        states, not on time.  Needs `entry_map` and no external inputs.
+        `simulate` then lets the blocks that receive a kink t0 + tau_k
+        within a step take sub-steps at it (see `wavecontrol.kinks`), and
+        checks the declaration at t0.
 
     Attributes
     ----------
@@ -193,7 +252,7 @@ class DelaySystem(ct.InputOutputSystem):
     """
 
     def __init__(self, core, delays, *, name: str | None = None,
-                 shared_entries=None, entry_map=None):
+                 shared_entries=None, entry_map=None, state_blocks=None):
         core = _as_iosystem(core, "DelaySystem core")
         if isinstance(core, DelaySystem):
             raise TypeError("DelaySystem core must be delay-free; to add "
@@ -236,6 +295,8 @@ class DelaySystem(ct.InputOutputSystem):
         self._delays.setflags(write=False)
         self._shared = _check_shared(shared_entries, nd)
         self._entry_map = _check_entry_map(entry_map, nd, core.nstates)
+        self._state_blocks = _check_state_blocks(
+            state_blocks, nd, core.nstates, nu, self._entry_map)
         super().__init__(
             name=core.name, inputs=core.input_labels[:nu],
             outputs=core.output_labels[:ny], states=core.state_labels,
@@ -263,6 +324,11 @@ class DelaySystem(ct.InputOutputSystem):
         """The declared map z = entry_map @ x (a scipy.sparse CSR matrix),
         or None."""
         return self._entry_map
+
+    @property
+    def state_blocks(self):
+        """The declared (state_block, channel_block) pair, or None."""
+        return self._state_blocks
 
     @property
     def nchannels(self) -> int:

@@ -20,6 +20,8 @@ from . import kernels
 
 __all__ = ["ChannelHistory", "first_mismatch"]
 
+_EMPTY = np.empty(0)
+
 
 def first_mismatch(a: np.ndarray, b: np.ndarray) -> int | None:
     """First row k where `a` and `b` (same shape, rows first) differ beyond
@@ -78,7 +80,9 @@ class ChannelHistory:
         self._coef = np.empty((cap, self.nrows, self.degree + 1))
         self._n = 0
         self._dropped = 0
-        # sub-pieces: key = piece * nrows + row, sorted by (key, start)
+        # sub-pieces: key = piece * nrows + row, sorted by (key, start);
+        # piece p's are _sptr[p] <= e < _sptr[p + 1]
+        self._sptr = np.zeros(cap + 1, dtype=np.int64)
         self._skey = np.empty(0, dtype=np.int64)
         self._sta = np.empty(0)
         self._stb = np.empty(0)
@@ -134,6 +138,7 @@ class ChannelHistory:
             self._coef[n] = coef[self.representatives]
         if sub is not None and len(sub[0]):
             self._add_sub(n, *sub)
+        self._sptr[n + 1] = self._ns
         self._n = n + 1
 
     def _add_sub(self, piece, rows, ta, tb, coefs):
@@ -168,6 +173,7 @@ class ChannelHistory:
             self._coef[:n - old] = self._coef[old:n]
             self._n = n - old
             self._dropped += old
+            self._sptr[:n - old + 1] = self._sptr[old:n + 1] - self._sptr[old]
             if self._ns:
                 ns = self._ns
                 lo = int(np.searchsorted(self._skey[:ns], old * self.nrows))
@@ -183,7 +189,9 @@ class ChannelHistory:
             tb[:n + 1] = self._tb[:n + 1]
             coef = np.empty((cap, self.nrows, self.degree + 1))
             coef[:n] = self._coef[:n]
-            self._tb, self._coef = tb, coef
+            sptr = np.zeros(cap + 1, dtype=np.int64)
+            sptr[:n + 1] = self._sptr[:n + 1]
+            self._tb, self._coef, self._sptr = tb, coef, sptr
 
     def representative(self, k: int) -> int:
         """The channel whose row channel k reads."""
@@ -233,23 +241,40 @@ class ChannelHistory:
             return self.read_sorted(s, si, start)
         return self(s, si, start=start)
 
+    def read_at(self, s: np.ndarray, s_index: np.ndarray, chans: np.ndarray,
+                start: np.ndarray | None) -> np.ndarray:
+        """As ``self(s, s_index, start=start, chans=chans)``, s (m, k) for
+        the channels `chans` (k,), compiled for many channels."""
+        if self.compiled and start is not None and s.shape[1]:
+            s = np.ascontiguousarray(s, dtype=float)
+            out = np.empty_like(s)
+            kernels.read_rows(self._tb, self._n, self._coef,
+                              self._chan[chans], np.zeros(s.shape[1]),
+                              _EMPTY, _EMPTY,
+                              np.array(start, dtype=np.int64), out,
+                              self._sub(), times=(s, np.ascontiguousarray(
+                                  s_index, dtype=float)))
+            return out
+        return self(s, s_index, start=start, chans=chans)
+
     def _sub(self):
         ns = self._ns
-        return (self._skey[:ns], self._sta[:ns], self._stb[:ns],
+        return (self._sptr, self._skey[:ns], self._sta[:ns], self._stb[:ns],
                 self._scoef[:ns])
 
     def _split(self, val, s, si, idx, rows):
-        """Values of the rows split into sub-pieces (in place in `val`):
-        idx, rows broadcast with s and si."""
+        """`val` with the values of the rows split into sub-pieces
+        replaced: idx, rows broadcast with s and si."""
         ns = self._ns
         if ns == 0:
             return val
-        skey, sta, stb, scoef = self._sub()
+        _, skey, sta, stb, scoef = self._sub()
         key = np.broadcast_to(idx * self.nrows + rows, s.shape).ravel()
         pos = np.searchsorted(skey, key)
         hit = np.flatnonzero(skey[np.minimum(pos, ns - 1)] == key)
         if hit.size == 0:
             return val
+        val = np.ascontiguousarray(val)        # (a view for the writes)
         vf, sf, sif = val.reshape(-1), s.ravel(), si.ravel()
         d = self.degree
         for i in hit:

@@ -24,6 +24,7 @@ import numpy as np
 import heapq
 
 from .history import ChannelHistory, first_mismatch
+from .kinks import KinkSplitter, check_blocks
 
 __all__ = ["DormandPrince54", "IntegrationResult", "integrate",
            "propagate_breakpoints"]
@@ -122,7 +123,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
               x0, timepts, *, rtol, atol, max_step, fixed_step,
               breakpoints, max_steps, max_abs, first_step=None,
               neutral=True, track_jumps=False, error_norm="max",
-              entry_map=None):
+              entry_map=None, state_blocks=None):
     """Integrate the LFT from timepts[0] to timepts[-1].
 
     Parameters
@@ -154,6 +155,11 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         z = entry_map @ x (declared by the system, checked at t0): the
         channel pieces are then the states' dense output mapped, exactly,
         with no output evaluations and nothing to check.
+    state_blocks : (state_block, channel_block), optional
+        The core's states in blocks that interact only through the delay
+        lines (declared by the system, checked at t0; used with
+        `entry_map`): the blocks that receive a kink t0 + tau_k inside a
+        step take sub-steps there (`kinks`).
     """
     tab = DormandPrince54
     A, C, B, E, P = tab.A, tab.C, tab.B, tab.E, tab.P
@@ -246,6 +252,18 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                 f"{k}'s entry is {z_t[k]:.6g} and entry_map @ x gives "
                 f"{zx[k]:.6g}")
         Cz = entry_map if zsel is None else entry_map[zsel]
+    splitter = None
+    if state_blocks is not None and Cz is not None:
+        def core_rhs(t_, x_, w_):
+            return rhs_out(t_, x_, u_of_t(t_), w_, False)[0]
+
+        def read_sub(s_, si_, chans):
+            idx = cursor_now()
+            return hist.read_at(s_, si_, chans,
+                                None if idx is None else idx[chans])
+        check_blocks(core_rhs, t0, x, w, *state_blocks, first_mismatch)
+        nfev += 6
+        splitter = KinkSplitter(t0, tau, *state_blocks, Cz)
     ip = 1                               # next output index
 
     def rms(v):
@@ -334,9 +352,24 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         k7, yz_new = rhs_out(t_new, x_new, u_of_t(t_new), Wst[ROW_END])
         K[6] = k7
         nfev += 6
+        split = None
+        if splitter is not None and np.all(np.isfinite(x_new)):
+            # blocks with a kink inside the step: sub-steps at the kinks
+            split = splitter.split(t, t_new, x, K, Wst, core_rhs, read_sub,
+                                   A=A, B=B, C=C, E=E, P=P, atol=atol,
+                                   rtol=rtol)
+            if split is not None:
+                x_new[split.states] = split.x_end
+                K[6, split.states] = split.k_end
+                k7 = K[6].copy()
+                yz_new = out(t_new, x_new, u_of_t(t_new), Wst[ROW_END])
+                nfev += split.nfev + 1
         if fixed_step is None and nx:
             scale = atol + rtol * np.maximum(np.abs(x), np.abs(x_new))
-            err = norm(h * (E @ K) / scale)
+            ev = h * (E @ K) / scale
+            if split is not None:
+                ev[split.states] = split.err
+            err = norm(ev)
         else:
             err = 0.0
         Q = K.T @ P                                        # (nx, 4)
@@ -398,7 +431,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             continue
         # -- accept: store the channel piece --
         if nd:
-            hist.append(t, t_new, zcoef)
+            hist.append(t, t_new, zcoef,
+                        sub=None if split is None else split.sub)
         # -- outputs at the requested times in (t, t_new] --
         j1 = ip
         while j1 < m_total and timepts[j1] <= t_new:
@@ -407,6 +441,9 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             tp = timepts[ip:j1]
             th = (tp - t) / h
             xs = dense(th)
+            if split is not None:
+                for col, tq in enumerate(tp):
+                    xs[split.states, col] = split.values(tq)
             Wout = lookup(tp, th, h) if ny else None
             for col, tq in enumerate(tp):
                 if tq == t_new:

@@ -55,13 +55,15 @@ def _nthreads() -> int:
 _state = {"loaded": False, "read": None, "advance": None}
 
 
-def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1,
-          skey, sta, stb, scoef):
+def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, k0, k1,
+          sptr, skey, sta, stb, scoef):
     # the loop of `read_rows` over channels k0 <= k < k1 (compiled by
     # `_load`); a piece's bounds and coefficients are loaded once for the
     # rows that fall in it, and its sub-pieces for this row, if any, are
-    # found once (binary search in the sorted keys)
-    m = rows_t.size
+    # found once (binary search among the piece's sub-pieces).  Times
+    # rows_t[r] - tau[k], or S[r, k] (index times SI) when S has columns.
+    general = S.shape[1] > 0
+    m = S.shape[0] if general else rows_t.size
     nrows = coef.shape[1]
     ns = skey.size
     for k in range(k0, k1):
@@ -74,8 +76,12 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1,
         prev = -np.inf
         key = e0 = -1
         for r in range(m):
-            s = rows_t[r] - tk
-            si = s + shifts[r]
+            if general:
+                s = S[r, k]
+                si = SI[r, k]
+            else:
+                s = rows_t[r] - tk
+                si = s + shifts[r]
             if si < prev:                       # rows out of order
                 p = p0
                 b = -np.inf
@@ -91,10 +97,10 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, cur, out, k0, k1,
                 c3 = coef[p, q, 3]
                 c4 = coef[p, q, 4]
                 e0 = -1
-                if ns:
+                lo = sptr[p]
+                hi = sptr[p + 1]
+                if lo < hi:
                     key = p * nrows + q
-                    lo = 0
-                    hi = ns
                     while lo < hi:
                         mid = (lo + hi) // 2
                         if skey[mid] < key:
@@ -170,7 +176,11 @@ def available() -> bool:
     return _state["read"] is not None
 
 
-def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub):
+_NO_TIMES = np.empty((0, 0))
+
+
+def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
+              times=None):
     """Delayed values at stage times: ``out[r, k] = z_k(rows_t[r] - tau[k])``,
     channel k's signal being stored in row ``rows[k]`` of `coef`.
 
@@ -179,25 +189,30 @@ def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub):
     to the piece as in `ChannelHistory.__call__`.  All arrays contiguous:
     tb (cap + 1,), coef (cap, nrows, 5), rows (nchannels,) int64,
     tau (nchannels,), rows_t and shifts (m,), cur (nchannels,) int64,
-    out (m, nchannels); ``sub = (keys, starts, ends, coefs)`` the
-    history's sub-pieces (see `ChannelHistory.append`).
+    out (m, nchannels); ``sub = (ptr, keys, starts, ends, coefs)`` the
+    history's sub-pieces (see `ChannelHistory.append`; piece p's are
+    ``ptr[p] <= e < ptr[p + 1]``).  ``times = (S, SI)``, optional: read
+    channel k at the times S[:, k] (index times SI[:, k]), arrays
+    (m, nchannels), instead (rows_t, shifts and tau are then not used).
     """
     fn = _state["read"]
-    nd = tau.size
+    nd = rows.size
+    S, SI = (_NO_TIMES, _NO_TIMES) if times is None else times
     nt = _nthreads() if nd >= MIN_CHANNELS_THREADED else 1
     if nt == 1:
-        fn(tb, n, coef, rows, tau, rows_t, shifts, cur, out, 0, nd, *sub)
+        fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, 0, nd,
+           *sub)
         return
     # disjoint channel ranges, one per thread (the arrays are only read,
     # and `out` is written in disjoint columns)
     cuts = np.linspace(0, nd, nt + 1).astype(np.int64)
     extra = [threading.Thread(target=fn, args=(
-        tb, n, coef, rows, tau, rows_t, shifts, cur, out, int(cuts[j]),
-        int(cuts[j + 1]), *sub)) for j in range(1, nt)]
+        tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out,
+        int(cuts[j]), int(cuts[j + 1]), *sub)) for j in range(1, nt)]
     for th in extra:
         th.start()
-    fn(tb, n, coef, rows, tau, rows_t, shifts, cur, out, 0, int(cuts[1]),
-       *sub)
+    fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, 0,
+       int(cuts[1]), *sub)
     for th in extra:
         th.join()
 

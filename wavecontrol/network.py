@@ -1526,9 +1526,15 @@ class Network:
                 and nch and not self._discrete:
             emap = sp.csr_matrix((np.ones(nch), (np.arange(nch), ch_src)),
                                  shape=(nch, lo))
+        # and with no leaders and no zero-delay links the nodes interact
+        # only through the delay lines (LTI nodes: time-invariant): each
+        # node is a block that may take its own sub-steps at kinks
+        blocks = None
+        if emap is not None and not self._leaders and zl.size == 0:
+            blocks = (np.repeat(np.arange(n), nx1), np.repeat(dst[dl], m))
         sys = DelaySystem(core, delays_all,
                           shared_entries=first[inv.reshape(-1)],
-                          entry_map=emap)
+                          entry_map=emap, state_blocks=blocks)
         self._cache["vec"] = sys
         self._cache["vec_info"] = dict(Kw=Kw, Ky=Ky, groups=groups)
         return sys

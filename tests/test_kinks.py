@@ -1,0 +1,139 @@
+"""Sub-steps at the kinks t0 + tau_k (DelaySystem's state_blocks)."""
+
+import numpy as np
+import pytest
+import control as ct
+
+import wavecontrol as wc
+from wavecontrol.delaysys import DelaySystem
+
+
+def _ring(n=40, seed=3):
+    net = wc.consensus_network(wc.ring_graph(n),
+                               delays=("uniform", 0.3, 0.7, seed))
+    sys = net.vectorised()
+    plain = DelaySystem(sys.core, sys.delays,
+                        shared_entries=sys.shared_entries,
+                        entry_map=sys.entry_map)
+    return sys, plain
+
+
+def test_network_declares_its_nodes_as_blocks():
+    sys, plain = _ring(6)
+    sb, cb = sys.state_blocks
+    np.testing.assert_array_equal(sb, np.arange(6))
+    # channel k leaves link k's sender and is received by its receiver
+    net = wc.consensus_network(wc.ring_graph(6),
+                               delays=("uniform", 0.3, 0.7, 3))
+    np.testing.assert_array_equal(cb, net.link_dst)
+    assert plain.state_blocks is None
+    assert sys.with_delays(sys.delays * 2).state_blocks is sys.state_blocks
+    # leaders make the dynamics time-dependent: no blocks declared
+    led = wc.consensus_network(wc.ring_graph(6), delays=0.5,
+                               leader=1.0)
+    assert led.vectorised().state_blocks is None
+
+
+def test_sub_steps_at_kinks_are_as_accurate_as_landing_on_them():
+    # 80 distinct delays: the reference lands on every kink of levels 1
+    # and 2 (breakpoints), an independent treatment; stepping over the
+    # kinks without sub-steps is ten times less accurate at the same rtol
+    sys, plain = _ring()
+    x0 = np.random.default_rng(4).uniform(-1, 1, 40)
+    T = np.linspace(0, 3, 31)
+    ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
+                      max_breakpoints=10 ** 4).outputs
+    split = wc.simulate(sys, T, 0, x0, rtol=1e-6,
+                        breakpoints="none").outputs
+    over = wc.simulate(plain, T, 0, x0, rtol=1e-6,
+                       breakpoints="none").outputs
+    e_split = np.abs(split - ref).max()
+    e_over = np.abs(over - ref).max()
+    assert e_split < 1e-6
+    assert e_split < e_over / 4
+
+
+def test_outputs_inside_split_steps_follow_the_sub_steps():
+    # dense output times: many outputs inside the first passage through
+    # the delays, against the landing reference
+    sys, plain = _ring(20, seed=8)
+    x0 = np.random.default_rng(1).uniform(-1, 1, 20)
+    T = np.linspace(0, 1.5, 301)
+    ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
+                      max_breakpoints=10 ** 4).outputs
+    got = wc.simulate(sys, T, 0, x0, rtol=1e-7, breakpoints="none").outputs
+    assert np.abs(got - ref).max() < 5e-7
+
+
+def _pair(c=0.0, wt=0.0):
+    """Two scalar blocks exchanging their states through two channels;
+    `c` couples them directly, `wt` adds a time-varying term."""
+    def upd(t, x, w, params):
+        return np.array([-x[0] + w[1] + c * x[1] + wt * np.sin(t),
+                         -x[1] + w[0]])
+
+    def out(t, x, w, params):
+        return np.array(x)
+    core = ct.nlsys(upd, out, states=2, inputs=2, outputs=2, name="pair")
+    return dict(core=core, delays=[0.4, 0.7], entry_map=np.eye(2),
+                state_blocks=([0, 1], [1, 0]))
+
+
+def test_hand_written_blocks_match_the_undeclared_system():
+    kw = _pair()
+    with_b = DelaySystem(**kw)
+    kw.pop("state_blocks")
+    without = DelaySystem(**kw)
+    T = np.linspace(0, 3, 61)
+    ref = wc.simulate(without, T, 0, [1.0, -0.5], rtol=1e-11,
+                      atol=1e-13).states
+    got = wc.simulate(with_b, T, 0, [1.0, -0.5], rtol=1e-7,
+                      breakpoints="none").states
+    assert np.abs(got - ref).max() < 2e-7
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(c=0.5), "independent of the other blocks"),
+    (dict(wt=1.0), "time-invariant"),
+])
+def test_wrong_block_declarations_are_caught_at_t0(kw, match):
+    sys = DelaySystem(**_pair(**kw))
+    with pytest.raises(ValueError, match=match):
+        wc.simulate(sys, [0, 1], 0, [1.0, -0.5])
+
+
+@pytest.mark.parametrize("blocks, match", [
+    (([0, 1],), "pair"),
+    (5, "pair"),
+    (([0, 1, 2], [1, 0]), "state_block must be 2 integers"),
+    (([0, 1], [1.0, 0.0]), "channel_block must be 2 integers"),
+    (([0, -1], [1, 0]), "negative block"),
+    (([0, 0], [1, 0]), "block 1, which has no states"),
+])
+def test_bad_state_blocks_are_refused(blocks, match):
+    kw = _pair()
+    kw["state_blocks"] = blocks
+    with pytest.raises((TypeError, ValueError), match=match):
+        DelaySystem(**kw)
+
+
+def test_state_blocks_need_an_entry_map_and_no_inputs():
+    kw = _pair()
+    kw.pop("entry_map")
+    with pytest.raises(ValueError, match="needs entry_map"):
+        DelaySystem(**kw)
+    kw = _pair()
+    core = kw.pop("core")
+    upd3 = (lambda t, x, u, p: np.array([-x[0] + u[2], -x[1] + u[1]]))
+    kw["core"] = ct.nlsys(upd3, lambda t, x, u, p: np.array(x), states=2,
+                          inputs=3, outputs=2)
+    with pytest.raises(ValueError, match="without external inputs"):
+        DelaySystem(**kw)
+    assert core.nstates == 2
+
+
+def test_an_entry_reading_two_blocks_is_refused():
+    kw = _pair()
+    kw["entry_map"] = np.array([[1.0, 0.5], [0.0, 1.0]])
+    with pytest.raises(ValueError, match="row 0 reads the states of blocks"):
+        DelaySystem(**kw)

@@ -1,0 +1,243 @@
+"""Steps split at the kinks the start of a simulation sends down the
+delay lines, block by block.
+
+At t0 every state's derivative jumps (the initial history is not the
+solution's past), so each delayed value w_k(t) = z_k(t - tau_k) has a kink
+at t0 + tau_k: its receiver's second derivative jumps there.  A
+Runge-Kutta step over such a kink has a local error O(h^2), not O(h^5), and
+its error estimate sees only a tenth of it; with thousands of distinct
+delays (large networks) the kinks are too many to land on, and they hold
+the step size down for the whole first passage through the delays.
+
+When the core's states split into blocks that interact only through the
+delay lines (`DelaySystem`'s ``state_blocks``, e.g. the nodes of a
+network), a block is independent of all others within a step (steps are
+never longer than the smallest delay), so it can take its own sub-steps:
+the blocks that receive a kink inside a step are integrated again from the
+step start to the kink, from kink to kink, and on to the step end, each
+sub-step a Dormand-Prince step over smooth inputs.  Their history rows get
+one sub-piece per sub-step (`ChannelHistory.append`), so the stored
+history is as accurate as the sub-steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["KinkSplitter", "check_blocks"]
+
+
+def _members(ptr, idx, groups):
+    """Members of `groups` (grouped CSR ptr/idx), and each one's position
+    in `groups`."""
+    counts = ptr[groups + 1] - ptr[groups]
+    owner = np.repeat(np.arange(groups.size), counts)
+    offs = np.arange(owner.size) - np.repeat(np.cumsum(counts) - counts,
+                                             counts)
+    return idx[np.repeat(ptr[groups], counts) + offs], owner
+
+
+def _group(labels, ngroups):
+    """CSR (ptr, idx) of the indices with each label."""
+    idx = np.argsort(labels, kind="stable")
+    ptr = np.zeros(ngroups + 1, dtype=np.int64)
+    np.cumsum(np.bincount(labels, minlength=ngroups), out=ptr[1:])
+    return ptr, idx
+
+
+@dataclass
+class SplitStep:
+    """The blocks of one step that were re-integrated in sub-steps."""
+    states: np.ndarray          # the blocks' states
+    x_end: np.ndarray           # their values at the step end
+    k_end: np.ndarray           # their derivatives there (FSAL stage)
+    err: np.ndarray             # their scaled error estimates (max)
+    rounds: list                # (positions in states, start, end, coefs)
+    sub: tuple                  # history sub-pieces (rows, ta, tb, coefs)
+    nfev: int
+
+    def values(self, tq: float) -> np.ndarray:
+        """The blocks' states at time tq inside the step."""
+        out = np.empty(self.states.size)
+        for pos, ta, tb, a in self.rounds:
+            inside = (ta <= tq) & (tq <= tb)
+            th = np.clip((tq - ta[inside]) / (tb[inside] - ta[inside]),
+                         0.0, 1.0)
+            c = a[inside]
+            v = c[:, 4] * th
+            for j in (3, 2, 1):
+                v += c[:, j]
+                v *= th
+            out[pos[inside]] = v + c[:, 0]
+        return out
+
+
+class KinkSplitter:
+    """Where the kinks t0 + tau_k fall, and the sub-steps of the blocks
+    that receive them.
+
+    Parameters
+    ----------
+    t0 : float
+        Start time.
+    tau : ndarray (nd,)
+        Channel delays.
+    state_block, channel_block : ndarray of int
+        Block of each state, and the block that receives each channel.
+    Cz : scipy.sparse CSR (nrows, nx)
+        History rows as a map of the states (the entry map of the stored
+        rows); each row reads the states of one block (checked by
+        `DelaySystem`).
+    """
+
+    def __init__(self, t0, tau, state_block, channel_block, Cz):
+        self.kt = t0 + np.asarray(tau, dtype=float)
+        self.order = np.argsort(self.kt, kind="stable")
+        self.kt = self.kt[self.order]
+        self.tau = np.asarray(tau, dtype=float)
+        sb = np.asarray(state_block, dtype=np.int64)
+        cb = np.asarray(channel_block, dtype=np.int64)
+        nb = int(max(sb.max(initial=-1), cb.max(initial=-1))) + 1
+        self.cb = cb
+        self.sptr, self.sidx = _group(sb, nb)
+        self.cptr, self.cidx = _group(cb, nb)
+        Cz = Cz.tocsr()
+        # block of each row (one, see DelaySystem; nb: a row of no states)
+        rb = np.full(Cz.shape[0], nb, dtype=np.int64)
+        rows = np.repeat(np.arange(Cz.shape[0]), np.diff(Cz.indptr))
+        rb[rows] = sb[Cz.indices]
+        self.rptr, self.ridx = _group(rb, nb + 1)
+        self.Cz = Cz
+        self.nx = sb.size
+
+    def split(self, t: float, t_new: float, x, K, Wst, rhs, read, *,
+              A, B, C, E, P, atol, rtol) -> SplitStep | None:
+        """Re-integrate the blocks with a kink strictly inside (t, t_new).
+
+        `K` are the step's stages (all states), `Wst` its stage reads
+        (rows c = C[1:]); ``rhs(ti, x, w)`` the core derivative and
+        ``read(s, s_index, chans)`` the history read of the channels
+        `chans` at times s (m, len(chans)).  None when no kink falls in.
+        """
+        h = t_new - t
+        margin = 1e-9 * h
+        i0 = int(np.searchsorted(self.kt, t + margin, side="right"))
+        i1 = int(np.searchsorted(self.kt, t_new - margin, side="left"))
+        if i0 >= i1:
+            return None
+        times = self.kt[i0:i1]
+        blk = self.cb[self.order[i0:i1]]
+        o = np.lexsort((times, blk))
+        blk, times = blk[o], times[o]
+        # one kink per block and time (kinks closer than rounding merge)
+        keep = np.ones(blk.size, dtype=bool)
+        keep[1:] = (blk[1:] != blk[:-1]) | (np.diff(times) > 1e-12 * max(
+            1.0, abs(t)))
+        blk, times = blk[keep], times[keep]
+        blocks, first, counts = np.unique(blk, return_index=True,
+                                          return_counts=True)
+        J = int(counts.max())
+        bounds = np.full((blocks.size, J + 2), t_new)
+        bounds[:, 0] = t
+        owner_k = np.repeat(np.arange(blocks.size), counts)
+        bounds[owner_k, np.arange(blk.size) - first[owner_k] + 1] = times
+
+        S, own_s = _members(self.sptr, self.sidx, blocks)
+        Ch, own_c = _members(self.cptr, self.cidx, blocks)
+        R, own_r = _members(self.rptr, self.ridx, blocks)
+        tau_c = self.tau[Ch]
+        xS = x[S].copy()
+        kS = K[0][S].copy()
+        errS = np.zeros(S.size)
+        rounds, subs = [], []
+        nfev = 0
+        Cz_R = self.Cz[R]
+        for r in range(J + 1):
+            act = counts >= r
+            pS = np.flatnonzero(act[own_s])
+            pC = np.flatnonzero(act[own_c])
+            ta_b, tb_b = bounds[:, r], bounds[:, r + 1]
+            ta, L = ta_b[own_s[pS]], (tb_b - ta_b)[own_s[pS]]
+            ta_c, L_c = ta_b[own_c[pC]], (tb_b - ta_b)[own_c[pC]]
+            s = ta_c[None, :] + C[1:, None] * L_c[None, :] - tau_c[pC]
+            shift = (0.5 - C[1:, None]) * 1e-9 * L_c[None, :]
+            chans = Ch[pC]
+            Wr = read(s, s + shift, chans)
+            xs = xS[pS]
+            Kr = np.empty((7, pS.size))
+            Kr[0] = kS[pS]
+            states = S[pS]
+            xf = x.copy()
+            for i in range(1, 7):
+                xi = xs + L * (A[i, :i] @ Kr[:i]) if i < 6 else \
+                    xs + L * (B @ Kr[:6])
+                xf[states] = xi
+                wf = Wst[min(i, 5) - 1].copy()
+                wf[chans] = Wr[min(i, 5) - 1]
+                Kr[i] = rhs(t + C[min(i, 5)] * h, xf, wf)[states]
+            nfev += 6
+            x_end = xi
+            scale = atol + rtol * np.maximum(np.abs(xs), np.abs(x_end))
+            np.maximum.at(errS, pS, np.abs(L * (E @ Kr)) / scale)
+            coefs = np.empty((pS.size, 5))
+            coefs[:, 0] = xs
+            coefs[:, 1:] = (Kr.T @ P) * L[:, None]
+            rounds.append((pS, ta, ta + L, coefs))
+            xS[pS] = x_end
+            kS[pS] = Kr[6]
+            # the history rows of these blocks: the mapped sub-step
+            Xr = np.zeros((self.nx, 5))
+            Xr[states] = coefs
+            pR = np.flatnonzero(act[own_r])
+            if pR.size:
+                subs.append((R[pR], ta_b[own_r[pR]], tb_b[own_r[pR]],
+                             (Cz_R[pR] @ Xr)))
+        rows = np.concatenate([a[0] for a in subs]) if subs else \
+            np.empty(0, dtype=np.int64)
+        if subs:
+            ta_all = np.concatenate([a[1] for a in subs])
+            o = np.lexsort((ta_all, rows))
+            sub = (rows[o], ta_all[o], np.concatenate([a[2] for a in subs])[o],
+                   np.concatenate([a[3] for a in subs])[o])
+        else:
+            sub = (rows, np.empty(0), np.empty(0), np.empty((0, 5)))
+        return SplitStep(S, xS, kS, errS, rounds, sub, nfev)
+
+
+def check_blocks(rhs, t0, x, w, state_block, channel_block, mismatch):
+    """Check a ``state_blocks`` declaration at t0 (raises ValueError).
+
+    The derivative must not change with time, and the derivatives of one
+    set of blocks must not change when the states or the received delayed
+    values of the other blocks do (two random splits of the blocks, each
+    half perturbed in turn).
+    """
+    f0 = rhs(t0, x, w)
+    k = mismatch(f0, rhs(t0 + 1.0, x, w))
+    if k is not None:
+        raise ValueError(
+            f"state_blocks declares the core time-invariant, but state "
+            f"{k}'s derivative changes with t at t0: drop state_blocks")
+    sb = np.asarray(state_block)
+    cb = np.asarray(channel_block)
+    nb = int(max(sb.max(initial=-1), cb.max(initial=-1))) + 1
+    rng = np.random.default_rng(0)
+    for _ in range(2):
+        side = rng.random(nb) < 0.5
+        if nb > 1 and (side.all() or not side.any()):
+            side[0] = not side[0]
+        for pert in (side, ~side):
+            dx = np.where(pert[sb], 1e-3 * (1.0 + np.abs(x)), 0.0)
+            dw = np.where(pert[cb], 1e-3 * (1.0 + np.abs(w)), 0.0)
+            f1 = rhs(t0, x + dx, w + dw)
+            other = np.flatnonzero(~pert[sb])
+            k = mismatch(f0[other], f1[other]) if other.size else None
+            if k is not None:
+                raise ValueError(
+                    f"state_blocks declares block {sb[other[k]]} "
+                    f"independent of the other blocks within a step, but "
+                    f"state {other[k]}'s derivative changes with their "
+                    "states or their delayed inputs: drop state_blocks or "
+                    "merge the blocks")
