@@ -81,8 +81,10 @@ class ChannelHistory:
         self._n = 0
         self._dropped = 0
         # sub-pieces: key = piece * nrows + row, sorted by (key, start);
-        # piece p's are _sptr[p] <= e < _sptr[p + 1]
+        # piece p's are _sptr[p] <= e < _sptr[p + 1], row q's first
+        # _sfirst[p, q] (-1: none; set for the pieces that have some)
         self._sptr = np.zeros(cap + 1, dtype=np.int64)
+        self._sfirst = np.empty((1, 1), dtype=np.int64)
         self._skey = np.empty(0, dtype=np.int64)
         self._sta = np.empty(0)
         self._stb = np.empty(0)
@@ -151,6 +153,15 @@ class ChannelHistory:
                 new = np.empty((cap,) + old.shape[1:], dtype=old.dtype)
                 new[:ns] = old[:ns]
                 setattr(self, name, new)
+        if self._sfirst.shape != (self._coef.shape[0], self.nrows):
+            sf = np.empty((self._coef.shape[0], self.nrows), dtype=np.int64)
+            if self._sfirst.shape[1] == self.nrows:
+                sf[:self._sfirst.shape[0]] = self._sfirst
+            self._sfirst = sf
+        self._sfirst[piece] = -1
+        new = np.ones(ne, dtype=bool)
+        new[1:] = rows[1:] != rows[:-1]
+        self._sfirst[piece, rows[new]] = ns + np.flatnonzero(new)
         self._skey[ns:ns + ne] = piece * self.nrows + rows
         self._sta[ns:ns + ne] = ta
         self._stb[ns:ns + ne] = tb
@@ -173,10 +184,12 @@ class ChannelHistory:
             self._coef[:n - old] = self._coef[old:n]
             self._n = n - old
             self._dropped += old
-            self._sptr[:n - old + 1] = self._sptr[old:n + 1] - self._sptr[old]
+            lo = int(self._sptr[old])
+            self._sptr[:n - old + 1] = self._sptr[old:n + 1] - lo
             if self._ns:
                 ns = self._ns
-                lo = int(np.searchsorted(self._skey[:ns], old * self.nrows))
+                sf = self._sfirst[old:n]
+                self._sfirst[:n - old] = np.where(sf >= 0, sf - lo, -1)
                 keep = ns - lo
                 self._skey[:keep] = self._skey[lo:ns] - old * self.nrows
                 for name in ("_sta", "_stb", "_scoef"):
@@ -192,6 +205,10 @@ class ChannelHistory:
             sptr = np.zeros(cap + 1, dtype=np.int64)
             sptr[:n + 1] = self._sptr[:n + 1]
             self._tb, self._coef, self._sptr = tb, coef, sptr
+            if self._ns:
+                sf = np.empty((cap, self.nrows), dtype=np.int64)
+                sf[:n] = self._sfirst[:n]
+                self._sfirst = sf
 
     def representative(self, k: int) -> int:
         """The channel whose row channel k reads."""
@@ -259,8 +276,8 @@ class ChannelHistory:
 
     def _sub(self):
         ns = self._ns
-        return (self._sptr, self._skey[:ns], self._sta[:ns], self._stb[:ns],
-                self._scoef[:ns])
+        return (self._sptr, self._sfirst, self._skey[:ns], self._sta[:ns],
+                self._stb[:ns], self._scoef[:ns])
 
     def _split(self, val, s, si, idx, rows):
         """`val` with the values of the rows split into sub-pieces
@@ -268,12 +285,16 @@ class ChannelHistory:
         ns = self._ns
         if ns == 0:
             return val
-        _, skey, sta, stb, scoef = self._sub()
-        key = np.broadcast_to(idx * self.nrows + rows, s.shape).ravel()
-        pos = np.searchsorted(skey, key)
-        hit = np.flatnonzero(skey[np.minimum(pos, ns - 1)] == key)
+        sptr, sfirst, skey, sta, stb, scoef = self._sub()
+        idx = np.broadcast_to(idx, s.shape).ravel()
+        rows = np.broadcast_to(rows, s.shape).ravel()
+        pos = np.full(idx.size, -1, dtype=np.int64)
+        has = np.flatnonzero(sptr[idx] < sptr[idx + 1])
+        pos[has] = sfirst[idx[has], rows[has]]
+        hit = np.flatnonzero(pos >= 0)
         if hit.size == 0:
             return val
+        key = idx * self.nrows + rows
         val = np.ascontiguousarray(val)        # (a view for the writes)
         vf, sf, sif = val.reshape(-1), s.ravel(), si.ravel()
         d = self.degree

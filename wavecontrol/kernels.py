@@ -56,14 +56,17 @@ _state = {"loaded": False, "read": None, "advance": None}
 
 
 def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, k0, k1,
-          sptr, skey, sta, stb, scoef):
+          sptr, sfirst, skey, sta, stb, scoef):
     # the loop of `read_rows` over channels k0 <= k < k1 (compiled by
     # `_load`); a piece's bounds and coefficients are loaded once for the
-    # rows that fall in it, and its sub-pieces for this row, if any, are
-    # found once (binary search among the piece's sub-pieces).  Times
-    # rows_t[r] - tau[k], or S[r, k] (index times SI) when S has columns.
-    general = S.shape[1] > 0
-    m = S.shape[0] if general else rows_t.size
+    # rows that fall in it, and so is the first of its sub-pieces for this
+    # row, if the piece has any.  Times rows_t[r] - tau[k], or S[r, k]
+    # (index times SI) when S is given (numba compiles the two cases
+    # apart: the `S is None` tests are resolved at compile time)
+    if S is None:
+        m = rows_t.size
+    else:
+        m = S.shape[0]
     nrows = coef.shape[1]
     ns = skey.size
     for k in range(k0, k1):
@@ -76,12 +79,12 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, k0, k1,
         prev = -np.inf
         key = e0 = -1
         for r in range(m):
-            if general:
-                s = S[r, k]
-                si = SI[r, k]
-            else:
+            if S is None:
                 s = rows_t[r] - tk
                 si = s + shifts[r]
+            else:
+                s = S[r, k]
+                si = SI[r, k]
             if si < prev:                       # rows out of order
                 p = p0
                 b = -np.inf
@@ -97,18 +100,9 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, k0, k1,
                 c3 = coef[p, q, 3]
                 c4 = coef[p, q, 4]
                 e0 = -1
-                lo = sptr[p]
-                hi = sptr[p + 1]
-                if lo < hi:
+                if sptr[p] < sptr[p + 1]:
+                    e0 = sfirst[p, q]
                     key = p * nrows + q
-                    while lo < hi:
-                        mid = (lo + hi) // 2
-                        if skey[mid] < key:
-                            lo = mid + 1
-                        else:
-                            hi = mid
-                    if lo < ns and skey[lo] == key:
-                        e0 = lo
             if e0 >= 0:
                 e = e0
                 while e + 1 < ns and skey[e + 1] == key and sta[e + 1] <= si:
@@ -176,9 +170,6 @@ def available() -> bool:
     return _state["read"] is not None
 
 
-_NO_TIMES = np.empty((0, 0))
-
-
 def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
               times=None):
     """Delayed values at stage times: ``out[r, k] = z_k(rows_t[r] - tau[k])``,
@@ -189,15 +180,16 @@ def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
     to the piece as in `ChannelHistory.__call__`.  All arrays contiguous:
     tb (cap + 1,), coef (cap, nrows, 5), rows (nchannels,) int64,
     tau (nchannels,), rows_t and shifts (m,), cur (nchannels,) int64,
-    out (m, nchannels); ``sub = (ptr, keys, starts, ends, coefs)`` the
-    history's sub-pieces (see `ChannelHistory.append`; piece p's are
-    ``ptr[p] <= e < ptr[p + 1]``).  ``times = (S, SI)``, optional: read
+    out (m, nchannels); ``sub = (ptr, first, keys, starts, ends, coefs)``
+    the history's sub-pieces (see `ChannelHistory.append`; piece p's are
+    ``ptr[p] <= e < ptr[p + 1]``, row q's first one ``first[p, q]``, -1
+    if none, for the pieces that have some).  ``times = (S, SI)``, optional: read
     channel k at the times S[:, k] (index times SI[:, k]), arrays
     (m, nchannels), instead (rows_t, shifts and tau are then not used).
     """
     fn = _state["read"]
     nd = rows.size
-    S, SI = (_NO_TIMES, _NO_TIMES) if times is None else times
+    S, SI = (None, None) if times is None else times
     nt = _nthreads() if nd >= MIN_CHANNELS_THREADED else 1
     if nt == 1:
         fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, 0, nd,
