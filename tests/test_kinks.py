@@ -137,3 +137,37 @@ def test_an_entry_reading_two_blocks_is_refused():
     kw["entry_map"] = np.array([[1.0, 0.5], [0.0, 1.0]])
     with pytest.raises(ValueError, match="row 0 reads the states of blocks"):
         DelaySystem(**kw)
+
+
+def test_outputs_declared_as_a_map_of_the_states():
+    # y = 2 x0 - x1 declared: the same outputs as evaluating the core;
+    # a wrong declaration is caught at t0, a wrong shape at once
+    def upd(t, x, w, params):
+        return np.array([-x[0] + w[1], -x[1] + w[0]])
+
+    def out(t, x, w, params):
+        return np.array([2 * x[0] - x[1], x[0], x[1]])
+    core = ct.nlsys(upd, out, states=2, inputs=2, outputs=3, name="pair")
+    kw = dict(delays=[0.4, 0.7], entry_map=np.eye(2))
+    plain = DelaySystem(core, **kw)
+    mapped = DelaySystem(core, state_output_map=[[2.0, -1.0]], **kw)
+    assert mapped.state_output_map.shape == (1, 2)
+    T = np.linspace(0, 3, 61)
+    a = wc.simulate(plain, T, 0, [1.0, -0.5]).outputs
+    b = wc.simulate(mapped, T, 0, [1.0, -0.5]).outputs
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-14)
+    X = wc.simulate(plain, T, 0, [1.0, -0.5]).states
+    np.testing.assert_allclose(b[0], 2 * X[0] - X[1], rtol=0, atol=1e-14)
+    wrong = DelaySystem(core, state_output_map=[[1.0, 0.0]], **kw)
+    with pytest.raises(ValueError, match="state_output_map declares"):
+        wc.simulate(wrong, T, 0, [1.0, -0.5])
+    with pytest.raises(ValueError, match=r"needs \(1, 2\)"):
+        DelaySystem(core, state_output_map=np.eye(2), **kw)
+    with pytest.raises(TypeError, match="numeric"):
+        DelaySystem(core, state_output_map=[["a", "b"]], **kw)
+
+
+def test_network_outputs_come_from_the_states():
+    sys, _ = _ring(6)
+    M = sys.state_output_map.toarray()
+    np.testing.assert_array_equal(M, np.eye(6))

@@ -123,21 +123,22 @@ def _check_shared(shared, nd):
     return a
 
 
-def _check_entry_map(M, nd, nx):
+def _check_state_map(M, n, nx, name="entry_map", what="channels"):
+    """A declared map of the states (entry_map, state_output_map) as CSR."""
     if M is None:
         return None
     import scipy.sparse as sp
     try:
         M = sp.csr_matrix(M, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"entry_map must be a numeric (nchannels, nstates) "
+        raise TypeError(f"{name} must be a numeric (n{what}, nstates) "
                         f"matrix: {exc}") from None
-    if M.shape != (nd, nx):
-        raise ValueError(f"entry_map has shape {M.shape}; the system has "
-                         f"{nd} channels and {nx} states, so it needs "
-                         f"({nd}, {nx})")
+    if M.shape != (n, nx):
+        raise ValueError(f"{name} has shape {M.shape}; the system has "
+                         f"{n} {what} and {nx} states, so it needs "
+                         f"({n}, {nx})")
     if not np.all(np.isfinite(M.data)):
-        raise ValueError("entry_map has entries that are not finite")
+        raise ValueError(f"{name} has entries that are not finite")
     return M
 
 
@@ -219,6 +220,12 @@ class DelaySystem(ct.InputOutputSystem):
         `simulate` then takes each channel piece straight from the states'
         dense output, with no evaluations of the core's outputs, and checks
         the declaration at t0.
+    state_output_map : (noutputs, nstates) array or sparse matrix, optional
+        Declares that the external outputs are this linear map of the
+        states alone, ``y = state_output_map @ x``: `simulate` then
+        computes the outputs at the requested times from the states, with
+        no reads of the delayed values and no evaluations of the core
+        (checked at t0).
     state_blocks : (state_block, channel_block), optional
         Declares that the states form blocks (``state_block[i]``: block of
         state i) that interact only through the delay lines: block b's
@@ -252,7 +259,8 @@ class DelaySystem(ct.InputOutputSystem):
     """
 
     def __init__(self, core, delays, *, name: str | None = None,
-                 shared_entries=None, entry_map=None, state_blocks=None):
+                 shared_entries=None, entry_map=None, state_output_map=None,
+                 state_blocks=None):
         core = _as_iosystem(core, "DelaySystem core")
         if isinstance(core, DelaySystem):
             raise TypeError("DelaySystem core must be delay-free; to add "
@@ -294,7 +302,9 @@ class DelaySystem(ct.InputOutputSystem):
         self._delays = tau
         self._delays.setflags(write=False)
         self._shared = _check_shared(shared_entries, nd)
-        self._entry_map = _check_entry_map(entry_map, nd, core.nstates)
+        self._entry_map = _check_state_map(entry_map, nd, core.nstates)
+        self._state_output_map = _check_state_map(
+            state_output_map, ny, core.nstates, "state_output_map", "outputs")
         self._state_blocks = _check_state_blocks(
             state_blocks, nd, core.nstates, nu, self._entry_map)
         super().__init__(
@@ -324,6 +334,12 @@ class DelaySystem(ct.InputOutputSystem):
         """The declared map z = entry_map @ x (a scipy.sparse CSR matrix),
         or None."""
         return self._entry_map
+
+    @property
+    def state_output_map(self):
+        """The declared map y = state_output_map @ x (a scipy.sparse CSR
+        matrix), or None."""
+        return self._state_output_map
 
     @property
     def state_blocks(self):

@@ -237,20 +237,23 @@ class ChannelHistory:
             idx += move
 
     def read_rows(self, rows_t: np.ndarray, shifts: np.ndarray,
-                  tau: np.ndarray, start: np.ndarray) -> np.ndarray:
+                  tau: np.ndarray, start: np.ndarray,
+                  nxt: np.ndarray | None = None) -> np.ndarray:
         """Values z_k(rows_t[r] - tau[k]), shape (m, nchannels).
 
         The piece is chosen with the index time ``rows_t[r] - tau[k] +
         shifts[r]``, walking forward from the cursor `start` (see
         `cursor`); compiled for many channels, else `read_sorted` (rows
-        increasing) or the general read.
+        increasing) or the general read.  `nxt`, compiled reads only:
+        receives the piece of each channel's last row.
         """
         rows_t = np.ascontiguousarray(rows_t, dtype=float)
         shifts = np.ascontiguousarray(shifts, dtype=float)
         if self.compiled:
             out = np.empty((rows_t.size, self.nchannels))
             kernels.read_rows(self._tb, self._n, self._coef, self._chan,
-                              tau, rows_t, shifts, start, out, self._sub())
+                              tau, rows_t, shifts, start, out, self._sub(),
+                              nxt=nxt)
             return out
         s = rows_t[:, None] - tau
         si = s + shifts[:, None]

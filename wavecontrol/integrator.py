@@ -123,7 +123,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
               x0, timepts, *, rtol, atol, max_step, fixed_step,
               breakpoints, max_steps, max_abs, first_step=None,
               neutral=True, track_jumps=False, error_norm="max",
-              entry_map=None, state_blocks=None):
+              entry_map=None, state_output_map=None, state_blocks=None):
     """Integrate the LFT from timepts[0] to timepts[-1].
 
     Parameters
@@ -155,6 +155,9 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         z = entry_map @ x (declared by the system, checked at t0): the
         channel pieces are then the states' dense output mapped, exactly,
         with no output evaluations and nothing to check.
+    state_output_map : scipy.sparse matrix (ny, nx), optional
+        y = state_output_map @ x (declared by the system, checked at t0):
+        the outputs at the requested times come from the states alone.
     state_blocks : (state_block, channel_block), optional
         The core's states in blocks that interact only through the delay
         lines (declared by the system, checked at t0; used with
@@ -173,12 +176,13 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     Y = np.empty((ny, m_total))
     nfev = 0
 
-    def lookup(t, c, h, rows_sorted=False):
+    def lookup(t, c, h, rows_sorted=False, nxt=None):
         """Delayed values at time(s) t (scalar or (m,)) with local step
         coordinates c; the index time is moved towards the inside of the
         step so that a breakpoint hit up to rounding is read from the side
         the step lies on.  `rows_sorted`: the times t increase (stage
-        rows of one step), which allows the cheaper one-piece read."""
+        rows of one step), which allows the cheaper one-piece read; `nxt`
+        (compiled reads): receives each channel's piece of the last row."""
         if nd == 0:
             return np.empty(np.shape(t) + (0,))
         t = np.asarray(t, dtype=float)
@@ -188,7 +192,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         if start is not None and (hist.compiled or (t.ndim == 1
                                                     and rows_sorted)):
             rows = hist.read_rows(np.atleast_1d(t), np.atleast_1d(shift),
-                                  tau, start)
+                                  tau, start, nxt)
             return rows if t.ndim else rows[0]
         s = t[..., None] - tau
         return hist(s, s + shift[..., None], start=start)
@@ -206,6 +210,11 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                                                   - cur["dropped"]), 0)
             cur["dropped"] = hist.shifted
         return cur["idx"]
+
+    # compiled stage reads whose last row is the step end (c = 1) leave the
+    # cursors of the step end in `cur_next`: no separate walk on accepting
+    use_next = cur["idx"] is not None and hist.compiled and not neutral
+    cur_next = np.empty(nd, dtype=np.int64) if use_next else None
 
     def advance_cursor(t_now):
         # move each channel's cursor to the piece holding t_now - tau
@@ -252,6 +261,18 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                 f"{k}'s entry is {z_t[k]:.6g} and entry_map @ x gives "
                 f"{zx[k]:.6g}")
         Cz = entry_map if zsel is None else entry_map[zsel]
+    if state_output_map is not None and ny:
+        yx = state_output_map @ x
+        k = first_mismatch(yz[:ny], yx)
+        if k is not None:
+            raise ValueError(
+                f"state_output_map declares y = state_output_map @ x, but at "
+                f"t0 output {k} is {yz[k]:.6g} and state_output_map @ x "
+                f"gives {yx[k]:.6g}")
+    # the outputs at the step ends are needed unless the channel pieces and
+    # the external outputs both come from the states
+    need_out = not (Cz is not None and (ny == 0
+                                        or state_output_map is not None))
     splitter = None
     if state_blocks is not None and Cz is not None:
         def core_rhs(t_, x_, w_):
@@ -341,7 +362,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             message = (f"step size underflow at t = {t:.6g}: the solution is "
                        "likely singular or too stiff for this method")
             break
-        Wst = lookup(t + c_all * h, c_all, h, rows_sorted=not neutral)
+        Wst = lookup(t + c_all * h, c_all, h, rows_sorted=not neutral,
+                     nxt=cur_next)
         K[0] = k1
         for i in range(1, 6):
             ti = t + C[i] * h
@@ -349,7 +371,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             K[i], _ = rhs_out(ti, xi, u_of_t(ti), Wst[i - 1], False)
         t_new = t_next_bp if lands else t + h
         x_new = x + h * (B @ K[:6])
-        k7, yz_new = rhs_out(t_new, x_new, u_of_t(t_new), Wst[ROW_END])
+        k7, yz_new = rhs_out(t_new, x_new, u_of_t(t_new), Wst[ROW_END],
+                             need_out)
         K[6] = k7
         nfev += 6
         split = None
@@ -362,8 +385,10 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                 x_new[split.states] = split.x_end
                 K[6, split.states] = split.k_end
                 k7 = K[6].copy()
-                yz_new = out(t_new, x_new, u_of_t(t_new), Wst[ROW_END])
-                nfev += split.nfev + 1
+                if need_out:
+                    yz_new = out(t_new, x_new, u_of_t(t_new), Wst[ROW_END])
+                    nfev += 1
+                nfev += split.nfev
         if fixed_step is None and nx:
             scale = atol + rtol * np.maximum(np.abs(x), np.abs(x_new))
             ev = h * (E @ K) / scale
@@ -444,11 +469,18 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             if split is not None:
                 for col, tq in enumerate(tp):
                     xs[split.states, col] = split.values(tq)
-            Wout = lookup(tp, th, h) if ny else None
+            if state_output_map is not None:
+                # outputs from the states alone: no reads, no evaluations
+                if tp[-1] == t_new:
+                    xs[:, -1] = x_new
+                Y[:, ip:j1] = state_output_map @ xs
+                tp = ()
+            Wout = lookup(tp, th, h) if ny and len(tp) else None
             for col, tq in enumerate(tp):
                 if tq == t_new:
                     xs[:, col] = x_new
-                    Y[:, ip + col] = yz_new[:ny]
+                    if ny:
+                        Y[:, ip + col] = yz_new[:ny]
                 elif ny:
                     Y[:, ip + col] = out(tq, xs[:, col], u_of_t(tq),
                                          Wout[col])[:ny]
@@ -457,8 +489,15 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         nsteps += 1
         at_breakpoint = bool(nd and t_new < t_end and (lands or (
             pending and pending[0] <= t_new + 1e-13 * max(1.0, abs(t_new)))))
-        t, x, k1, z_t = t_new, x_new, k7, yz_new[ny:]
-        advance_cursor(t)
+        t, x, k1 = t_new, x_new, k7
+        if need_out:
+            z_t = yz_new[ny:]
+        if use_next:
+            # (indices of before the append: cursor_now shifts them if it
+            # dropped pieces)
+            cur["idx"], cur_next = cur_next, cur["idx"]
+        else:
+            advance_cursor(t)
         if nx and np.max(np.abs(x)) > max_abs:
             success = False
             message = (f"solution blew up: |x| = {np.max(np.abs(x)):.3g} > "

@@ -55,14 +55,15 @@ def _nthreads() -> int:
 _state = {"loaded": False, "read": None, "advance": None}
 
 
-def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, k0, k1,
-          sptr, sfirst, skey, sta, stb, scoef):
+def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
+          k1, sptr, sfirst, skey, sta, stb, scoef):
     # the loop of `read_rows` over channels k0 <= k < k1 (compiled by
     # `_load`); a piece's bounds and coefficients are loaded once for the
     # rows that fall in it, and so is the first of its sub-pieces for this
     # row, if the piece has any.  Times rows_t[r] - tau[k], or S[r, k]
     # (index times SI) when S is given (numba compiles the two cases
-    # apart: the `S is None` tests are resolved at compile time)
+    # apart: the `S is None` tests are resolved at compile time); nxt[k]:
+    # the piece of the last row
     if S is None:
         m = rows_t.size
     else:
@@ -133,6 +134,7 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, k0, k1,
             v *= th
             v += c0
             out[r, k] = v
+        nxt[k] = p
 
 
 def _advance(tb, n, cur, t_now, tau):
@@ -171,7 +173,7 @@ def available() -> bool:
 
 
 def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
-              times=None):
+              times=None, nxt=None):
     """Delayed values at stage times: ``out[r, k] = z_k(rows_t[r] - tau[k])``,
     channel k's signal being stored in row ``rows[k]`` of `coef`.
 
@@ -186,24 +188,28 @@ def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
     if none, for the pieces that have some).  ``times = (S, SI)``, optional: read
     channel k at the times S[:, k] (index times SI[:, k]), arrays
     (m, nchannels), instead (rows_t, shifts and tau are then not used).
+    ``nxt`` (nchannels,) int64, optional: receives each channel's piece of
+    the last row (the cursor for the next step when that row is its end).
     """
     fn = _state["read"]
     nd = rows.size
     S, SI = (None, None) if times is None else times
+    if nxt is None:
+        nxt = np.empty(nd, dtype=np.int64)
     nt = _nthreads() if nd >= MIN_CHANNELS_THREADED else 1
     if nt == 1:
-        fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, 0, nd,
-           *sub)
+        fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, 0,
+           nd, *sub)
         return
     # disjoint channel ranges, one per thread (the arrays are only read,
     # and `out` is written in disjoint columns)
     cuts = np.linspace(0, nd, nt + 1).astype(np.int64)
     extra = [threading.Thread(target=fn, args=(
-        tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out,
+        tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out,
         int(cuts[j]), int(cuts[j + 1]), *sub)) for j in range(1, nt)]
     for th in extra:
         th.start()
-    fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, out, 0,
+    fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, 0,
        int(cuts[1]), *sub)
     for th in extra:
         th.join()

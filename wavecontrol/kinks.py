@@ -154,6 +154,9 @@ class KinkSplitter:
         rounds, subs = [], []
         nfev = 0
         Cz_R = self.Cz[R]
+        Xr = np.zeros((self.nx, 5))
+        xf = x.copy()
+        wf = np.empty_like(Wst[0])
         for r in range(J + 1):
             act = counts >= r
             pS = np.flatnonzero(act[own_s])
@@ -169,13 +172,15 @@ class KinkSplitter:
             Kr = np.empty((7, pS.size))
             Kr[0] = kS[pS]
             states = S[pS]
-            xf = x.copy()
+            # the other states and channels keep the step's values (their
+            # blocks' derivatives, computed along, are not used)
             for i in range(1, 7):
                 xi = xs + L * (A[i, :i] @ Kr[:i]) if i < 6 else \
                     xs + L * (B @ Kr[:6])
                 xf[states] = xi
-                wf = Wst[min(i, 5) - 1].copy()
-                wf[chans] = Wr[min(i, 5) - 1]
+                row = min(i, 5) - 1
+                wf[:] = Wst[row]
+                wf[chans] = Wr[row]
                 Kr[i] = rhs(t + C[min(i, 5)] * h, xf, wf)[states]
             nfev += 6
             x_end = xi
@@ -188,12 +193,12 @@ class KinkSplitter:
             xS[pS] = x_end
             kS[pS] = Kr[6]
             # the history rows of these blocks: the mapped sub-step
-            Xr = np.zeros((self.nx, 5))
             Xr[states] = coefs
             pR = np.flatnonzero(act[own_r])
             if pR.size:
                 subs.append((R[pR], ta_b[own_r[pR]], tb_b[own_r[pR]],
-                             (Cz_R[pR] @ Xr)))
+                             (Cz_R @ Xr)[pR]))
+            Xr[states] = 0.0
         rows = np.concatenate([a[0] for a in subs]) if subs else \
             np.empty(0, dtype=np.int64)
         if subs:

@@ -1532,9 +1532,16 @@ class Network:
         blocks = None
         if emap is not None and not self._leaders and zl.size == 0:
             blocks = (np.repeat(np.arange(n), nx1), np.repeat(dst[dl], m))
+        # identity node outputs: the outputs are states too
+        ymap = None
+        if single and fast_identity:
+            cols = (np.arange(n)[:, None] * nx1 + np.arange(m)).reshape(-1)
+            ymap = sp.csr_matrix((np.ones(n * m), (np.arange(n * m), cols)),
+                                 shape=(n * m, lo))
         sys = DelaySystem(core, delays_all,
                           shared_entries=first[inv.reshape(-1)],
-                          entry_map=emap, state_blocks=blocks)
+                          entry_map=emap, state_output_map=ymap,
+                          state_blocks=blocks)
         self._cache["vec"] = sys
         self._cache["vec_info"] = dict(Kw=Kw, Ky=Ky, groups=groups)
         return sys

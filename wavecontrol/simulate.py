@@ -559,6 +559,7 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
                         first_step=first_step, neutral=neutral,
                         track_jumps=neutral and breakpoints == "auto",
                         error_norm=error_norm, entry_map=sys.entry_map,
+                        state_output_map=sys.state_output_map,
                         state_blocks=sys.state_blocks)
         X, Y, success, message = res.states, res.outputs, res.success, \
             res.message
