@@ -172,8 +172,9 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     min_tau = float(tau.min()) if nd else np.inf
     x = np.array(x0, dtype=float)
     m_total = len(timepts)
-    X = np.empty((nx, m_total))
-    Y = np.empty((ny, m_total))
+    # column-major: each output time's states are written contiguously
+    X = np.empty((nx, m_total), order="F")
+    Y = np.empty((ny, m_total), order="F")
     nfev = 0
 
     def lookup(t, c, h, rows_sorted=False, nxt=None):
@@ -273,6 +274,12 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     # the external outputs both come from the states
     need_out = not (Cz is not None and (ny == 0
                                         or state_output_map is not None))
+    # a map that selects states (one 1 per row): an index instead
+    ysel = None
+    if state_output_map is not None and state_output_map.nnz == ny and \
+            np.all(np.diff(state_output_map.indptr) == 1) and \
+            np.all(state_output_map.data == 1.0):
+        ysel = state_output_map.indices
     splitter = None
     if state_blocks is not None and Cz is not None:
         def core_rhs(t_, x_, w_):
@@ -473,7 +480,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                 # outputs from the states alone: no reads, no evaluations
                 if tp[-1] == t_new:
                     xs[:, -1] = x_new
-                Y[:, ip:j1] = state_output_map @ xs
+                Y[:, ip:j1] = xs[ysel] if ysel is not None else \
+                    state_output_map @ xs
                 tp = ()
             Wout = lookup(tp, th, h) if ny and len(tp) else None
             for col, tq in enumerate(tp):
