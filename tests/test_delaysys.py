@@ -294,3 +294,19 @@ def test_declarations_survive_new_delays():
     np.testing.assert_array_equal(t.shared_entries, [0, 0])
     assert (t.entry_map != s.entry_map).nnz == 0
     np.testing.assert_array_equal(t.delays, [0.4, 0.5])
+
+
+def test_set_labels_names_signals_like_python_control():
+    from wavecontrol.delaysys import set_labels
+    a = ct.nlsys(lambda t, x, u, p: -x, lambda t, x, u, p: x, states=2,
+                 inputs=2, outputs=2)
+    b = ct.nlsys(lambda t, x, u, p: -x, lambda t, x, u, p: x,
+                 states=["p", "q"], inputs=["r", "s"], outputs=["y", "z"])
+    set_labels(a, ["r", "s"], ["y", "z"], ["p", "q"])
+    for kind in ("input", "output", "state"):
+        assert getattr(a, f"{kind}_index") == getattr(b, f"{kind}_index")
+        assert getattr(a, f"n{kind}s") == getattr(b, f"n{kind}s")
+    with pytest.raises(ValueError, match="'a.b'"):
+        set_labels(a, inputs=["a.b", "c"])
+    with pytest.raises(TypeError, match="strings"):
+        set_labels(a, outputs=["y", 3])

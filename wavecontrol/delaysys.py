@@ -32,6 +32,29 @@ def _channel_labels(base: str, n: int, start: int = 0) -> list[str]:
     return [f"{base}[{k}]" for k in range(start, start + n)]
 
 
+def set_labels(sys, inputs=None, outputs=None, states=None) -> None:
+    """Name a system's signals, as python-control's ``set_inputs`` /
+    ``set_outputs`` / ``set_states`` with lists of names do, but with one
+    pass over each list (python-control matches a regular expression per
+    name, which for the 10^5 signals of a large network costs a tenth of a
+    second).  The same rule: names are strings without '.'."""
+    for kind, labels in (("input", inputs), ("output", outputs),
+                         ("state", states)):
+        if labels is None:
+            continue
+        labels = list(labels)
+        try:
+            joined = "".join(labels)
+        except TypeError:
+            raise TypeError(f"{kind} names must be strings") from None
+        if "." in joined:
+            bad = next(v for v in labels if "." in v)
+            raise ValueError(f"invalid signal name '{bad}' ('.' not "
+                             "allowed)")
+        setattr(sys, f"n{kind}s", len(labels))
+        setattr(sys, f"{kind}_index", dict(zip(labels, range(len(labels)))))
+
+
 def _is_discrete(dt) -> bool:
     return dt is not None and dt is not False and dt is not True and dt > 0 \
         or dt is True
@@ -307,10 +330,10 @@ class DelaySystem(ct.InputOutputSystem):
             state_output_map, ny, core.nstates, "state_output_map", "outputs")
         self._state_blocks = _check_state_blocks(
             state_blocks, nd, core.nstates, nu, self._entry_map)
-        super().__init__(
-            name=core.name, inputs=core.input_labels[:nu],
-            outputs=core.output_labels[:ny], states=core.state_labels,
-            dt=dt)
+        super().__init__(name=core.name, inputs=nu, outputs=ny,
+                         states=core.nstates, dt=dt)
+        set_labels(self, core.input_labels[:nu], core.output_labels[:ny],
+                   core.state_labels)
 
     # -- read-only structure -------------------------------------------------
     @property

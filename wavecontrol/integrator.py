@@ -87,6 +87,8 @@ def propagate_breakpoints(t0: float, t_end: float, delays: np.ndarray, *,
         return np.empty(0)
     d = np.unique(delays)
     d = d[d <= span]
+    if d.size > max_count:
+        return np.empty(0)                  # the first level is too many
     out: list[float] = []
     level = {0.0}
     nlev = 0

@@ -58,9 +58,9 @@ _state = {"loaded": False, "read": None, "advance": None}
 def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
           k1, sptr, sfirst, skey, sta, stb, scoef):
     # the loop of `read_rows` over channels k0 <= k < k1 (compiled by
-    # `_load`); a piece's bounds and coefficients are loaded once for the
-    # rows that fall in it, and so is the first of its sub-pieces for this
-    # row, if the piece has any.  Times rows_t[r] - tau[k], or S[r, k]
+    # `_load`); a piece's bounds and coefficients (or those of this row's
+    # sub-piece, if the piece has any) are loaded once for the rows that
+    # fall in it.  Times rows_t[r] - tau[k], or S[r, k]
     # (index times SI) when S is given (numba compiles the two cases
     # apart: the `S is None` tests are resolved at compile time); nxt[k]:
     # the piece of the last row
@@ -75,10 +75,10 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
         p0 = cur[k]
         p = p0
         tk = tau[k]
-        a = c0 = c1 = c2 = c3 = c4 = 0.0
-        b = -np.inf                             # nothing loaded yet
+        a = b = c0 = c1 = c2 = c3 = c4 = 0.0
+        pb = -np.inf                            # no piece loaded yet
         prev = -np.inf
-        key = e0 = -1
+        key = e = -1
         for r in range(m):
             if S is None:
                 s = rows_t[r] - tk
@@ -88,37 +88,40 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
                 si = SI[r, k]
             if si < prev:                       # rows out of order
                 p = p0
-                b = -np.inf
+                pb = -np.inf
             prev = si
-            if b == -np.inf or (b <= si and p < n - 1):
+            load = False
+            if pb == -np.inf or (pb <= si and p < n - 1):
                 while p < n - 1 and tb[p + 1] <= si:
                     p += 1
-                a = tb[p]
-                b = tb[p + 1]
-                c0 = coef[p, q, 0]
-                c1 = coef[p, q, 1]
-                c2 = coef[p, q, 2]
-                c3 = coef[p, q, 3]
-                c4 = coef[p, q, 4]
-                e0 = -1
+                pb = tb[p + 1]
+                e = -1
                 if sptr[p] < sptr[p + 1]:
-                    e0 = sfirst[p, q]
+                    e = sfirst[p, q]
                     key = p * nrows + q
-            if e0 >= 0:
-                e = e0
+                load = True
+            if e >= 0:
+                # this row's own sub-pieces of the piece: walk forward
                 while e + 1 < ns and skey[e + 1] == key and sta[e + 1] <= si:
                     e += 1
-                th = (s - sta[e]) / (stb[e] - sta[e])
-                th = min(max(th, 0.0), 1.0)
-                v = scoef[e, 4] * th
-                v += scoef[e, 3]
-                v *= th
-                v += scoef[e, 2]
-                v *= th
-                v += scoef[e, 1]
-                v *= th
-                out[r, k] = v + scoef[e, 0]
-                continue
+                    load = True
+            if load:
+                if e >= 0:
+                    a = sta[e]
+                    b = stb[e]
+                    c0 = scoef[e, 0]
+                    c1 = scoef[e, 1]
+                    c2 = scoef[e, 2]
+                    c3 = scoef[e, 3]
+                    c4 = scoef[e, 4]
+                else:
+                    a = tb[p]
+                    b = pb
+                    c0 = coef[p, q, 0]
+                    c1 = coef[p, q, 1]
+                    c2 = coef[p, q, 2]
+                    c3 = coef[p, q, 3]
+                    c4 = coef[p, q, 4]
             th = s - a
             th /= b - a
             if th < 0.0:

@@ -39,7 +39,7 @@ import scipy.sparse as sp
 import control as ct
 
 from .delaysys import (CHANNEL_IN, CHANNEL_OUT, DelaySystem, _as_iosystem,
-                       _channel_labels, delay, interconnect)
+                       _channel_labels, delay, interconnect, set_labels)
 from .simulate import simulate as _simulate
 
 __all__ = ["Network", "Leader", "Link", "consensus_network", "random_delays",
@@ -1509,11 +1509,11 @@ class Network:
             return np.concatenate([yf, yf[ch_src]])
 
         kw = {} if self.dt is None else {"dt": self.dt}
-        core = ct.nlsys(updfcn, outfcn, states=self.state_labels,
-                        inputs=_channel_labels(CHANNEL_IN, nch),
-                        outputs=self.output_labels
-                        + _channel_labels(CHANNEL_OUT, nch),
-                        name=self.name, **kw)
+        core = ct.nlsys(updfcn, outfcn, states=lo, inputs=nch,
+                        outputs=n * m + nch, name=self.name, **kw)
+        set_labels(core, _channel_labels(CHANNEL_IN, nch),
+                   self.output_labels + _channel_labels(CHANNEL_OUT, nch),
+                   self.state_labels)
         # channels leaving the same node output carry one signal: one
         # history row per sender (memory / fan-out)
         key = np.concatenate([ch_src, n * m + lch_src]).astype(np.int64)
