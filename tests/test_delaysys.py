@@ -261,6 +261,20 @@ def test_entry_map_gives_the_pieces_without_output_evaluations():
     assert net.vectorised().entry_map is not None
 
 
+def test_entry_map_that_is_not_a_selection():
+    # z = [2 x, -x]: the mapped pieces (a product, not an index) match the
+    # pieces through evaluated outputs
+    core = ct.nlsys(lambda t, x, u, p: -x + 0.3 * u[0] - 0.2 * u[1],
+                    lambda t, x, u, p: np.array([x[0], 2 * x[0], -x[0]]),
+                    inputs=2, outputs=3, states=1, name="scaled")
+    T = np.linspace(0, 4, 41)
+    plain = wc.DelaySystem(core, [0.3, 0.7])
+    mapped = wc.DelaySystem(core, [0.3, 0.7], entry_map=[[2.0], [-1.0]])
+    a = wc.simulate(plain, T, history=1.0)
+    b = wc.simulate(mapped, T, history=1.0)
+    assert np.max(np.abs(a.outputs - b.outputs)) < 1e-12
+
+
 @pytest.mark.parametrize("M, exc, match", [
     ([[1.0, 0.0]], ValueError, r"needs \(2, 1\)"),
     ([["a"], ["b"]], TypeError, "numeric"),

@@ -297,21 +297,30 @@ class ChannelHistory:
         hit = np.flatnonzero(pos >= 0)
         if hit.size == 0:
             return val
-        key = idx * self.nrows + rows
+        key = idx[hit] * self.nrows + rows[hit]
         val = np.ascontiguousarray(val)        # (a view for the writes)
-        vf, sf, sif = val.reshape(-1), s.ravel(), si.ravel()
+        vf, sf, sif = val.reshape(-1), s.ravel()[hit], si.ravel()[hit]
+        # the row's sub-pieces are contiguous, sorted by start: walk all
+        # hits forward together to the last one starting at or before si
+        e = pos[hit]
+        end = np.searchsorted(skey, key, side="right")
+        for _ in range(int(np.max(end - e)) - 1):
+            nxt = np.minimum(e + 1, ns - 1)
+            move = (e + 1 < end) & (sta[nxt] <= sif)
+            if not move.any():
+                break
+            e += move
+        th = sf - sta[e]
+        th /= stb[e] - sta[e]
+        np.maximum(th, 0.0, out=th)
+        np.minimum(th, 1.0, out=th)
         d = self.degree
-        for i in hit:
-            e, kq, ti = pos[i], key[i], sif[i]
-            while e + 1 < ns and skey[e + 1] == kq and sta[e + 1] <= ti:
-                e += 1
-            th = (sf[i] - sta[e]) / (stb[e] - sta[e])
-            th = min(max(th, 0.0), 1.0)
-            v = scoef[e, d] * th
-            for j in range(d - 1, 0, -1):
-                v += scoef[e, j]
-                v *= th
-            vf[i] = v + scoef[e, 0]
+        v = th * scoef[e, d]
+        for j in range(d - 1, 0, -1):
+            v += scoef[e, j]
+            v *= th
+        v += scoef[e, 0]
+        vf[hit] = v
         return val
 
     def advance_to(self, idx: np.ndarray, t_now: float,

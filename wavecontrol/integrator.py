@@ -121,6 +121,15 @@ class IntegrationResult:
     nfev: int
 
 
+def _selection(M):
+    """The column of each row when the sparse matrix M selects entries
+    (exactly one 1.0 per row), else None."""
+    if M is None or M.nnz != M.shape[0] or not np.all(
+            np.diff(M.indptr) == 1) or not np.all(M.data == 1.0):
+        return None
+    return M.indices
+
+
 def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
               x0, timepts, *, rtol, atol, max_step, fixed_step,
               breakpoints, max_steps, max_abs, first_step=None,
@@ -276,12 +285,9 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     # the external outputs both come from the states
     need_out = not (Cz is not None and (ny == 0
                                         or state_output_map is not None))
-    # a map that selects states (one 1 per row): an index instead
-    ysel = None
-    if state_output_map is not None and state_output_map.nnz == ny and \
-            np.all(np.diff(state_output_map.indptr) == 1) and \
-            np.all(state_output_map.data == 1.0):
-        ysel = state_output_map.indices
+    # maps that select states (one 1 per row): indices instead
+    ysel = _selection(state_output_map)
+    zidx = _selection(Cz)
     splitter = None
     if state_blocks is not None and Cz is not None:
         def core_rhs(t_, x_, w_):
@@ -415,10 +421,15 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
 
         if Cz is not None and np.isfinite(err):
             # channel piece: the mapped dense output, exactly
-            Xc = np.empty((nx, 5))
-            Xc[:, 0] = x
-            np.multiply(Q, h, out=Xc[:, 1:])
-            zcoef = Cz @ Xc
+            if zidx is not None:
+                zcoef = np.empty((zidx.size, 5))
+                zcoef[:, 0] = x[zidx]
+                np.multiply(Q[zidx], h, out=zcoef[:, 1:])
+            else:
+                Xc = np.empty((nx, 5))
+                Xc[:, 0] = x
+                np.multiply(Q, h, out=Xc[:, 1:])
+                zcoef = Cz @ Xc
         elif nd and np.isfinite(err):
             # channel piece: quartic through z at the nodes; its error is
             # checked against z computed at theta = 5/8 (the step control

@@ -444,13 +444,24 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     exactly with integer sample delays.  Stiff cores are not the target:
     the method is explicit.
 
+    The derivative jump at t0 reaches t0 + tau_k, t0 + tau_i + tau_j, ...:
+    steps land on these breakpoints while they are few (``breakpoints``);
+    with many distinct delays they fall inside steps, where a
+    Runge-Kutta step has a local error O(h^2) that its estimate
+    underrates.  Blocks of states that interact only through the delay
+    lines (declared ``state_blocks``) take sub-steps at their first-level
+    kinks t0 + tau_k instead (see `wavecontrol.kinks`); the higher levels,
+    smoother, are left to the step control.
+
     For thousands of channels the delay lines are read by a compiled loop
     (numba; threads for very many channels, see `wavecontrol.kernels`).  A
-    core built for a large network can declare two facts on its
-    `DelaySystem`: channels that carry one signal (``shared_entries``: one
-    history row per signal) and entries that are a linear map of the states
-    (``entry_map``: the channel pieces come from the states' dense output).
-    `Network`'s vectorised path declares both.
+    core built for a large network can declare facts on its `DelaySystem`:
+    channels that carry one signal (``shared_entries``: one history row per
+    signal), entries and outputs that are linear maps of the states
+    (``entry_map``: the channel pieces come from the states' dense output;
+    ``state_output_map``: the outputs at the requested times too), and
+    blocks of states (``state_blocks``).  `Network`'s vectorised path
+    declares them where they hold.
     """
     if not isinstance(sys, DelaySystem):
         sys = DelaySystem(_as_iosystem(sys, "simulate"), [])
