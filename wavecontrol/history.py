@@ -110,7 +110,9 @@ class ChannelHistory:
     def append(self, t0: float, t1: float, coef: np.ndarray,
                sub=None) -> None:
         """Add the piece [t0, t1] with coefficients `coef` (nchannels, deg+1),
-        or (nrows, deg+1): the rows of the `representatives` only.
+        or (nrows, deg+1): the rows of the `representatives` only; or, for
+        all rows, a pair (constant terms (nrows,), the others (nrows, deg))
+        written straight into the store.
 
         `t0` must equal the end of the previous piece.  `sub`, optional:
         sub-pieces ``(rows, starts, ends, coefs)`` that replace the piece
@@ -127,7 +129,10 @@ class ChannelHistory:
         if n == 0:
             self._tb[0] = t0
         self._tb[n + 1] = t1
-        if self.representatives is None or coef.shape[0] == self.nrows:
+        if isinstance(coef, tuple):
+            self._coef[n, :, 0] = coef[0]
+            self._coef[n, :, 1:] = coef[1]
+        elif self.representatives is None or coef.shape[0] == self.nrows:
             self._coef[n] = coef
         else:
             # every channel's piece must be its representative's

@@ -288,6 +288,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     # maps that select states (one 1 per row): indices instead
     ysel = _selection(state_output_map)
     zidx = _selection(Cz)
+    zident = zidx is not None and zidx.size == nx and np.array_equal(
+        zidx, np.arange(nx))
     splitter = None
     if state_blocks is not None and Cz is not None:
         def core_rhs(t_, x_, w_):
@@ -412,23 +414,25 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             err = norm(ev)
         else:
             err = 0.0
-        Q = K.T @ P                                        # (nx, 4)
+        Qh = K.T @ (h * P)                                 # (nx, 4)
 
         def dense(theta):
             th = np.asarray(theta, dtype=float)
             pw = np.stack([th, th ** 2, th ** 3, th ** 4])
-            return x[:, None] + h * (Q @ pw)
+            return x[:, None] + Qh @ pw
 
         if Cz is not None and np.isfinite(err):
             # channel piece: the mapped dense output, exactly
-            if zidx is not None:
+            if zident:
+                zcoef = (x, Qh)            # written straight into the store
+            elif zidx is not None:
                 zcoef = np.empty((zidx.size, 5))
                 zcoef[:, 0] = x[zidx]
-                np.multiply(Q[zidx], h, out=zcoef[:, 1:])
+                zcoef[:, 1:] = Qh[zidx]
             else:
                 Xc = np.empty((nx, 5))
                 Xc[:, 0] = x
-                np.multiply(Q, h, out=Xc[:, 1:])
+                Xc[:, 1:] = Qh
                 zcoef = Cz @ Xc
         elif nd and np.isfinite(err):
             # channel piece: quartic through z at the nodes; its error is
