@@ -330,8 +330,8 @@ class DelaySystem(ct.InputOutputSystem):
             state_output_map, ny, core.nstates, "state_output_map", "outputs")
         self._state_blocks = _check_state_blocks(
             state_blocks, nd, core.nstates, nu, self._entry_map)
-        super().__init__(name=core.name, inputs=nu, outputs=ny,
-                         states=core.nstates, dt=dt)
+        super().__init__(name=core.name, inputs=0, outputs=0, states=0,
+                         dt=dt)
         set_labels(self, core.input_labels[:nu], core.output_labels[:ny],
                    core.state_labels)
 

@@ -1509,8 +1509,10 @@ class Network:
             return np.concatenate([yf, yf[ch_src]])
 
         kw = {} if self.dt is None else {"dt": self.dt}
-        core = ct.nlsys(updfcn, outfcn, states=lo, inputs=nch,
-                        outputs=n * m + nch, name=self.name, **kw)
+        # (counts of 0, then the names in one pass: python-control would
+        # make up default names for every signal first)
+        core = ct.nlsys(updfcn, outfcn, states=0, inputs=0, outputs=0,
+                        name=self.name, **kw)
         set_labels(core, _channel_labels(CHANNEL_IN, nch),
                    self.output_labels + _channel_labels(CHANNEL_OUT, nch),
                    self.state_labels)
