@@ -58,10 +58,12 @@ def test_outputs_inside_split_steps_follow_the_sub_steps():
     # the delays, against the landing reference
     sys, plain = _ring(20, seed=8)
     x0 = np.random.default_rng(1).uniform(-1, 1, 20)
-    T = np.linspace(0, 1.5, 301)
+    # also outputs at kink times themselves (the bounds of sub-steps)
+    T = np.union1d(np.linspace(0, 1.5, 301), sys.delays[:10])
     ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
                       max_breakpoints=10 ** 4).outputs
     got = wc.simulate(sys, T, 0, x0, rtol=1e-7, breakpoints="none").outputs
+    assert np.all(np.isfinite(got))
     assert np.abs(got - ref).max() < 5e-7
 
 

@@ -60,7 +60,7 @@ class SplitStep:
 
     def values(self, tq: float) -> np.ndarray:
         """The blocks' states at time tq inside the step."""
-        out = np.empty(self.states.size)
+        out = np.full(self.states.size, np.nan)    # (every one is covered)
         for pos, ta, tb, a in self.rounds:
             inside = (ta <= tq) & (tq <= tb)
             th = np.clip((tq - ta[inside]) / (tb[inside] - ta[inside]),
@@ -189,7 +189,8 @@ class KinkSplitter:
             coefs = np.empty((pS.size, 5))
             coefs[:, 0] = xs
             coefs[:, 1:] = (Kr.T @ P) * L[:, None]
-            rounds.append((pS, ta, ta + L, coefs))
+            # (exact bounds: the rounds of a block tile [t, t_new])
+            rounds.append((pS, ta, tb_b[own_s[pS]], coefs))
             xS[pS] = x_end
             kS[pS] = Kr[6]
             # the history rows of these blocks: the mapped sub-step
