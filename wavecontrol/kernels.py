@@ -21,8 +21,8 @@ nothing is left running across a fork).
 
 from __future__ import annotations
 
+import _thread
 import os
-import threading
 
 import numpy as np
 
@@ -206,16 +206,38 @@ def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
         return
     # disjoint channel ranges, one per thread (the arrays are only read,
     # and `out` is written in disjoint columns)
-    cuts = np.linspace(0, nd, nt + 1).astype(np.int64)
-    extra = [threading.Thread(target=fn, args=(
-        tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out,
-        int(cuts[j]), int(cuts[j + 1]), *sub)) for j in range(1, nt)]
-    for th in extra:
-        th.start()
-    fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, 0,
-       int(cuts[1]), *sub)
-    for th in extra:
-        th.join()
+    cuts = [nd * j // nt for j in range(nt + 1)]
+    args = (tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out)
+    _in_threads(fn, args, cuts, sub)
+
+
+def _in_threads(fn, args, cuts, sub):
+    """fn(*args, cuts[j], cuts[j + 1], *sub) for every j, the first range
+    in this thread and the others in new threads, joined before returning
+    (their errors re-raised here).  Low-level threads: `threading.Thread`
+    waits until a new thread runs, about 0.4 ms a read here."""
+    done, errors = [], []
+
+    def run(j, lock):
+        try:
+            fn(*args, cuts[j], cuts[j + 1], *sub)
+        except BaseException as exc:        # pragma: no cover - defensive
+            errors.append(exc)
+        finally:
+            lock.release()
+
+    for j in range(1, len(cuts) - 1):
+        lock = _thread.allocate_lock()
+        lock.acquire()
+        _thread.start_new_thread(run, (j, lock))
+        done.append(lock)
+    try:
+        fn(*args, cuts[0], cuts[1], *sub)
+    finally:
+        for lock in done:
+            lock.acquire()
+    if errors:                              # pragma: no cover - defensive
+        raise errors[0]
 
 
 def advance(tb, n, cur, t_now, tau):
