@@ -70,11 +70,54 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
         m = S.shape[0]
     nrows = coef.shape[1]
     ns = skey.size
+    # rows in increasing order (stage times): a channel whose first and
+    # last rows fall in one piece without sub-pieces reads it in a loop
+    # with no per-row branches (most channels)
+    ordered = S is None
+    if ordered:
+        for r in range(m - 1):
+            if rows_t[r + 1] + shifts[r + 1] <= rows_t[r] + shifts[r]:
+                ordered = False
     for k in range(k0, k1):
         q = rows[k]
         p0 = cur[k]
         p = p0
         tk = tau[k]
+        if ordered:
+            s = rows_t[0] - tk
+            si = s + shifts[0]
+            while p < n - 1 and tb[p + 1] <= si:
+                p += 1
+            b = tb[p + 1]
+            s = rows_t[m - 1] - tk
+            si = s + shifts[m - 1]
+            if (p == n - 1 or si < b) and sptr[p] == sptr[p + 1]:
+                a = tb[p]
+                c0 = coef[p, q, 0]
+                c1 = coef[p, q, 1]
+                c2 = coef[p, q, 2]
+                c3 = coef[p, q, 3]
+                c4 = coef[p, q, 4]
+                for r in range(m):
+                    s = rows_t[r] - tk
+                    th = s - a
+                    th /= b - a
+                    if th < 0.0:
+                        th = 0.0
+                    elif th > 1.0:
+                        th = 1.0
+                    v = th * c4
+                    v += c3
+                    v *= th
+                    v += c2
+                    v *= th
+                    v += c1
+                    v *= th
+                    v += c0
+                    out[r, k] = v
+                nxt[k] = p
+                continue
+            p = p0
         a = b = c0 = c1 = c2 = c3 = c4 = 0.0
         pb = -np.inf                            # no piece loaded yet
         prev = -np.inf
