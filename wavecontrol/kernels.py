@@ -117,6 +117,49 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
                     out[r, k] = v
                 nxt[k] = p
                 continue
+            if p < n - 1 and si < tb[p + 2] and sptr[p] == sptr[p + 2]:
+                # one piece boundary among the rows, no sub-pieces: both
+                # pieces loaded once, each row takes its side
+                a = tb[p]
+                d0 = coef[p, q, 0]
+                d1 = coef[p, q, 1]
+                d2 = coef[p, q, 2]
+                d3 = coef[p, q, 3]
+                d4 = coef[p, q, 4]
+                b2 = tb[p + 2]
+                e0 = coef[p + 1, q, 0]
+                e1 = coef[p + 1, q, 1]
+                e2 = coef[p + 1, q, 2]
+                e3 = coef[p + 1, q, 3]
+                e4 = coef[p + 1, q, 4]
+                for r in range(m):
+                    s = rows_t[r] - tk
+                    si = s + shifts[r]
+                    if si < b:
+                        lo = a
+                        hi = b
+                        c0, c1, c2, c3, c4 = d0, d1, d2, d3, d4
+                    else:
+                        lo = b
+                        hi = b2
+                        c0, c1, c2, c3, c4 = e0, e1, e2, e3, e4
+                    th = s - lo
+                    th /= hi - lo
+                    if th < 0.0:
+                        th = 0.0
+                    elif th > 1.0:
+                        th = 1.0
+                    v = th * c4
+                    v += c3
+                    v *= th
+                    v += c2
+                    v *= th
+                    v += c1
+                    v *= th
+                    v += c0
+                    out[r, k] = v
+                nxt[k] = p + 1 if si >= b else p
+                continue
             p = p0
         a = b = c0 = c1 = c2 = c3 = c4 = 0.0
         pb = -np.inf                            # no piece loaded yet
