@@ -247,3 +247,11 @@ def test_sub_pieces_replace_their_rows_piece_in_every_read(nd):
             for j in range(2, 5):
                 h.append(float(j), j + 1.0, rng.standard_normal((nd, 5)))
             assert h.shifted == 1 and h.nsub == 5 and h.t_start == 1.0
+
+
+@needs_jit
+def test_compiled_read_of_no_rows():
+    h, edges, rng = _filled(nd=2100, npieces=5, seed=3)
+    tau = rng.uniform(0.0, 0.1, h.nchannels)
+    got = h.read_rows(np.empty(0), np.empty(0), tau, h.cursor(0.2 - tau))
+    assert got.shape == (0, h.nchannels)

@@ -73,7 +73,7 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
     # rows in increasing order (stage times): a channel whose first and
     # last rows fall in one piece without sub-pieces reads it in a loop
     # with no per-row branches (most channels)
-    ordered = S is None
+    ordered = S is None and m > 0
     if ordered:
         for r in range(m - 1):
             if rows_t[r + 1] + shifts[r + 1] <= rows_t[r] + shifts[r]:
