@@ -55,6 +55,27 @@ def _nthreads() -> int:
 _state = {"loaded": False, "read": None, "advance": None}
 
 
+def _value(s, a, b, c0, c1, c2, c3, c4):
+    # the quartic of a piece [a, b] at time s (local time clipped to the
+    # piece), in the order of `ChannelHistory`'s numpy reads (inlined into
+    # `_read` by `_load`)
+    th = s - a
+    th /= b - a
+    if th < 0.0:
+        th = 0.0
+    elif th > 1.0:
+        th = 1.0
+    v = th * c4
+    v += c3
+    v *= th
+    v += c2
+    v *= th
+    v += c1
+    v *= th
+    v += c0
+    return v
+
+
 def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
           k1, sptr, sfirst, skey, sta, stb, scoef):
     # the loop of `read_rows` over channels k0 <= k < k1 (compiled by
@@ -100,21 +121,7 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
                 c4 = coef[p, q, 4]
                 for r in range(m):
                     s = rows_t[r] - tk
-                    th = s - a
-                    th /= b - a
-                    if th < 0.0:
-                        th = 0.0
-                    elif th > 1.0:
-                        th = 1.0
-                    v = th * c4
-                    v += c3
-                    v *= th
-                    v += c2
-                    v *= th
-                    v += c1
-                    v *= th
-                    v += c0
-                    out[r, k] = v
+                    out[r, k] = _value(s, a, b, c0, c1, c2, c3, c4)
                 nxt[k] = p
                 continue
             if p < n - 1 and si < tb[p + 2] and sptr[p] == sptr[p + 2]:
@@ -143,21 +150,7 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
                         lo = b
                         hi = b2
                         c0, c1, c2, c3, c4 = e0, e1, e2, e3, e4
-                    th = s - lo
-                    th /= hi - lo
-                    if th < 0.0:
-                        th = 0.0
-                    elif th > 1.0:
-                        th = 1.0
-                    v = th * c4
-                    v += c3
-                    v *= th
-                    v += c2
-                    v *= th
-                    v += c1
-                    v *= th
-                    v += c0
-                    out[r, k] = v
+                    out[r, k] = _value(s, lo, hi, c0, c1, c2, c3, c4)
                 nxt[k] = p + 1 if si >= b else p
                 continue
             p = p0
@@ -208,21 +201,7 @@ def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
                     c2 = coef[p, q, 2]
                     c3 = coef[p, q, 3]
                     c4 = coef[p, q, 4]
-            th = s - a
-            th /= b - a
-            if th < 0.0:
-                th = 0.0
-            elif th > 1.0:
-                th = 1.0
-            v = th * c4
-            v += c3
-            v *= th
-            v += c2
-            v *= th
-            v += c1
-            v *= th
-            v += c0
-            out[r, k] = v
+            out[r, k] = _value(s, a, b, c0, c1, c2, c3, c4)
         nxt[k] = p
 
 
@@ -246,6 +225,13 @@ def _load():
         from numba import njit
     except ImportError:                     # pragma: no cover - dependency
         return
+    # the helper first, as a compiled function under its own name, so that
+    # `_read` (which calls it) compiles with it inlined
+    global _value
+    try:
+        _value = njit(cache=True, inline="always")(_value)
+    except RuntimeError:                    # pragma: no cover
+        _value = njit(inline="always")(_value)
     for name, fn in (("read", _read), ("advance", _advance)):
         try:
             _state[name] = njit(cache=True, nogil=True)(fn)
