@@ -103,7 +103,7 @@ def run_sub(kind, n, rtol, error_norm="max", save=None, ref=None):
 
 
 def warm_up():
-    """Compile the history reads once (numba caches them); seconds."""
+    """One small run in a fresh process (file caches warm); seconds."""
     code = ("import numpy as np, wavecontrol as wc; "
             "net = wc.consensus_network(wc.ring_graph(1100), "
             "delays=('uniform', 0.3, 0.7, 0)); "
@@ -190,14 +190,14 @@ def main():
     if a.case:
         one_case(a.case, a.n, a.rtol, a.error_norm, a.save, a.ref)
         return
-    import numba
+    from wavecontrol import kernels
     print(f"# bench_network (error_norm={a.error_norm}): "
           f"{time.strftime('%Y-%m-%d %H:%M')}, "
           f"{platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} cores, python {platform.python_version()}, "
-          f"numpy {np.__version__}, numba {numba.__version__}")
-    print(f"\nwarm-up (compiles the history reads once per installation, "
-          f"or loads them): {warm_up():.1f} s")
+          f"numpy {np.__version__}, compiled reads "
+          f"{'built' if kernels.available() else 'NOT built'}")
+    print(f"\nwarm-up (one small run, file caches): {warm_up():.1f} s")
     tmp = tempfile.mkdtemp(prefix="wc_bench_")
     rtols = [1e-6] if a.quick else [1e-6, 1e-5]
     refs = {}

@@ -75,7 +75,7 @@ def test_old_pieces_are_dropped_but_the_window_is_kept():
 
 
 needs_jit = pytest.mark.skipif(not kernels.available(),
-                               reason="numba not importable")
+                               reason="compiled reads not built")
 
 
 @needs_jit
@@ -159,7 +159,7 @@ def test_compiled_reads_can_be_switched_off():
     import os
     import subprocess
     import sys
-    env = dict(os.environ, WAVECONTROL_NO_JIT="1")
+    env = dict(os.environ, WAVECONTROL_NO_COMPILED="1")
     out = subprocess.run(
         [sys.executable, "-c", "from wavecontrol import kernels, history; "
          "print(kernels.available(), "
@@ -255,3 +255,48 @@ def test_compiled_read_of_no_rows():
     tau = rng.uniform(0.0, 0.1, h.nchannels)
     got = h.read_rows(np.empty(0), np.empty(0), tau, h.cursor(0.2 - tau))
     assert got.shape == (0, h.nchannels)
+
+
+def test_the_compiled_reads_are_built_where_a_c_compiler_is():
+    import shutil
+    import sysconfig
+    cc = (sysconfig.get_config_var("CC") or "cc").split()[0]
+    if shutil.which(cc) is None:
+        pytest.skip(f"no C compiler ({cc}): the extension is optional")
+    import wavecontrol._reads                # noqa: F401  (built at install)
+
+
+@needs_jit
+def test_compiled_reads_reject_bad_arrays():
+    h, edges, rng = _filled(nd=50, npieces=5, seed=2)
+    nd = h.nchannels
+    tau = rng.uniform(0.0, 0.1, nd)
+    rows_t, shifts = np.array([0.3, 0.35]), np.zeros(2)
+
+    def read(**kw):
+        a = dict(tb=h._tb, n=h._n, coef=h._coef, rows=h._chan, tau=tau,
+                 rows_t=rows_t, shifts=shifts, cur=h.cursor(0.3 - tau),
+                 out=np.empty((2, nd)))
+        a.update(kw)
+        kernels.read_rows(*a.values(), h._sub())
+
+    read()
+    with pytest.raises(TypeError, match="rows must be a 1-d array of int64"):
+        read(rows=h._chan.astype(np.int32))
+    with pytest.raises(TypeError, match="out must be a C-contiguous "
+                                        "writable"):
+        read(out=np.empty((nd, 2)).T)
+    with pytest.raises(ValueError, match="tau, cur, nxt and the columns"):
+        read(tau=tau[:-1])
+    with pytest.raises(ValueError, match="one entry per row of out"):
+        read(rows_t=np.array([0.3]), shifts=np.zeros(1))
+    with pytest.raises(ValueError, match="shorter than n pieces"):
+        read(n=h._n + 50)
+    bad = h.cursor(0.3 - tau)
+    bad[7] = h._n
+    with pytest.raises(ValueError, match="cursor lies outside the history"):
+        read(cur=bad)
+    with pytest.raises(ValueError, match="cursor lies outside the history"):
+        kernels.advance(h._tb, h._n, bad, 0.3, tau)
+    with pytest.raises(TypeError, match="20 arguments expected"):
+        kernels._state["read"](h._tb)

@@ -1,22 +1,21 @@
-"""Compiled loops of the channel-history reads (numba), for many channels.
+"""Compiled loops of the channel-history reads, for many channels.
 
 Reading the delayed values of a step is, per channel, a walk forward from
 the channel's current piece and a Horner evaluation per stage time.  In
 numpy this takes a dozen passes over (stages x channels) temporaries and a
 scatter/gather for the channels whose stage times straddle a piece; for
 tens of thousands of channels those passes cost more than the rest of the
-step.  One compiled loop per channel does the same arithmetic in the same
-order (results are bit-identical to `ChannelHistory`'s numpy reads) with no
-temporaries.
+step.  One compiled loop per channel (the C extension `wavecontrol._reads`,
+built at install) does the same arithmetic in the same order, with
+floating-point contraction off, so that its results are bit-identical to
+`ChannelHistory`'s numpy reads; it needs no temporaries.
 
-numba compiles the loops on first use and caches the machine code next to
-this file (about 1 s once per installation; about 0.3 s to import numba and
-load the cached code in a new process), so they are used only above
-`MIN_CHANNELS` channels, where they pay for themselves within a few
-hundred steps.  Without numba every read takes the numpy path.  Reads of
-very many channels are shared between threads on disjoint channel ranges
-(the compiled loop releases the GIL; the threads live for one read, so
-nothing is left running across a fork).
+The extension is optional: where it was not built (no C compiler at
+install) or is switched off by the environment variable
+``WAVECONTROL_NO_COMPILED``, every read takes the numpy path.  It is used
+from `MIN_CHANNELS` channels on.  Reads of very many channels are shared
+between threads on disjoint channel ranges (the loop releases the GIL; the
+threads live for one read, so nothing is left running across a fork).
 """
 
 from __future__ import annotations
@@ -55,194 +54,24 @@ def _nthreads() -> int:
 _state = {"loaded": False, "read": None, "advance": None}
 
 
-def _value(s, a, b, c0, c1, c2, c3, c4):
-    # the quartic of a piece [a, b] at time s (local time clipped to the
-    # piece), in the order of `ChannelHistory`'s numpy reads (inlined into
-    # `_read` by `_load`)
-    th = s - a
-    th /= b - a
-    if th < 0.0:
-        th = 0.0
-    elif th > 1.0:
-        th = 1.0
-    v = th * c4
-    v += c3
-    v *= th
-    v += c2
-    v *= th
-    v += c1
-    v *= th
-    v += c0
-    return v
-
-
-def _read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0,
-          k1, sptr, sfirst, skey, sta, stb, scoef):
-    # the loop of `read_rows` over channels k0 <= k < k1 (compiled by
-    # `_load`); a piece's bounds and coefficients (or those of this row's
-    # sub-piece, if the piece has any) are loaded once for the rows that
-    # fall in it.  Times rows_t[r] - tau[k], or S[r, k]
-    # (index times SI) when S is given (numba compiles the two cases
-    # apart: the `S is None` tests are resolved at compile time); nxt[k]:
-    # the piece of the last row
-    if S is None:
-        m = rows_t.size
-    else:
-        m = S.shape[0]
-    nrows = coef.shape[1]
-    ns = skey.size
-    # rows in increasing order (stage times): a channel whose first and
-    # last rows fall in one piece without sub-pieces reads it in a loop
-    # with no per-row branches (most channels)
-    ordered = S is None and m > 0
-    if ordered:
-        for r in range(m - 1):
-            if rows_t[r + 1] + shifts[r + 1] <= rows_t[r] + shifts[r]:
-                ordered = False
-    for k in range(k0, k1):
-        q = rows[k]
-        p0 = cur[k]
-        p = p0
-        tk = tau[k]
-        if ordered:
-            s = rows_t[0] - tk
-            si = s + shifts[0]
-            while p < n - 1 and tb[p + 1] <= si:
-                p += 1
-            b = tb[p + 1]
-            s = rows_t[m - 1] - tk
-            si = s + shifts[m - 1]
-            if (p == n - 1 or si < b) and sptr[p] == sptr[p + 1]:
-                a = tb[p]
-                c0 = coef[p, q, 0]
-                c1 = coef[p, q, 1]
-                c2 = coef[p, q, 2]
-                c3 = coef[p, q, 3]
-                c4 = coef[p, q, 4]
-                for r in range(m):
-                    s = rows_t[r] - tk
-                    out[r, k] = _value(s, a, b, c0, c1, c2, c3, c4)
-                nxt[k] = p
-                continue
-            if p < n - 1 and si < tb[p + 2] and sptr[p] == sptr[p + 2]:
-                # one piece boundary among the rows, no sub-pieces: both
-                # pieces loaded once, each row takes its side
-                a = tb[p]
-                d0 = coef[p, q, 0]
-                d1 = coef[p, q, 1]
-                d2 = coef[p, q, 2]
-                d3 = coef[p, q, 3]
-                d4 = coef[p, q, 4]
-                b2 = tb[p + 2]
-                e0 = coef[p + 1, q, 0]
-                e1 = coef[p + 1, q, 1]
-                e2 = coef[p + 1, q, 2]
-                e3 = coef[p + 1, q, 3]
-                e4 = coef[p + 1, q, 4]
-                for r in range(m):
-                    s = rows_t[r] - tk
-                    si = s + shifts[r]
-                    if si < b:
-                        lo = a
-                        hi = b
-                        c0, c1, c2, c3, c4 = d0, d1, d2, d3, d4
-                    else:
-                        lo = b
-                        hi = b2
-                        c0, c1, c2, c3, c4 = e0, e1, e2, e3, e4
-                    out[r, k] = _value(s, lo, hi, c0, c1, c2, c3, c4)
-                nxt[k] = p + 1 if si >= b else p
-                continue
-            p = p0
-        a = b = c0 = c1 = c2 = c3 = c4 = 0.0
-        pb = -np.inf                            # no piece loaded yet
-        prev = -np.inf
-        key = e = -1
-        for r in range(m):
-            if S is None:
-                s = rows_t[r] - tk
-                si = s + shifts[r]
-            else:
-                s = S[r, k]
-                si = SI[r, k]
-            if si < prev:                       # rows out of order
-                p = p0
-                pb = -np.inf
-            prev = si
-            load = False
-            if pb == -np.inf or (pb <= si and p < n - 1):
-                while p < n - 1 and tb[p + 1] <= si:
-                    p += 1
-                pb = tb[p + 1]
-                e = -1
-                if sptr[p] < sptr[p + 1]:
-                    e = sfirst[p, q]
-                    key = p * nrows + q
-                load = True
-            if e >= 0:
-                # this row's own sub-pieces of the piece: walk forward
-                while e + 1 < ns and skey[e + 1] == key and sta[e + 1] <= si:
-                    e += 1
-                    load = True
-            if load:
-                if e >= 0:
-                    a = sta[e]
-                    b = stb[e]
-                    c0 = scoef[e, 0]
-                    c1 = scoef[e, 1]
-                    c2 = scoef[e, 2]
-                    c3 = scoef[e, 3]
-                    c4 = scoef[e, 4]
-                else:
-                    a = tb[p]
-                    b = pb
-                    c0 = coef[p, q, 0]
-                    c1 = coef[p, q, 1]
-                    c2 = coef[p, q, 2]
-                    c3 = coef[p, q, 3]
-                    c4 = coef[p, q, 4]
-            out[r, k] = _value(s, a, b, c0, c1, c2, c3, c4)
-        nxt[k] = p
-
-
-def _advance(tb, n, cur, t_now, tau):
-    # the loop of `advance`
-    for k in range(tau.size):
-        p = cur[k]
-        si = t_now - tau[k]
-        while p < n - 1 and tb[p + 1] <= si:
-            p += 1
-        cur[k] = p
-
-
 def _load():
     if _state["loaded"]:
         return
     _state["loaded"] = True
-    if os.environ.get("WAVECONTROL_NO_JIT"):
+    if os.environ.get("WAVECONTROL_NO_COMPILED"):
         return
     try:
-        from numba import njit
-    except ImportError:                     # pragma: no cover - dependency
+        from wavecontrol import _reads
+    except ImportError:                     # pragma: no cover - not built
         return
-    # the helper first, as a compiled function under its own name, so that
-    # `_read` (which calls it) compiles with it inlined
-    global _value
-    try:
-        _value = njit(cache=True, inline="always")(_value)
-    except RuntimeError:                    # pragma: no cover
-        _value = njit(inline="always")(_value)
-    for name, fn in (("read", _read), ("advance", _advance)):
-        try:
-            _state[name] = njit(cache=True, nogil=True)(fn)
-        except RuntimeError:                # pragma: no cover
-            # no writable cache location: compile in every process
-            _state[name] = njit(nogil=True)(fn)
+    _state["read"] = _reads.read
+    _state["advance"] = _reads.advance
 
 
 def available() -> bool:
-    """Whether the compiled reads can be used (numba importable and not
-    switched off by the environment variable ``WAVECONTROL_NO_JIT``)."""
+    """Whether the compiled reads can be used (the extension was built and
+    is not switched off by the environment variable
+    ``WAVECONTROL_NO_COMPILED``)."""
     _load()
     return _state["read"] is not None
 

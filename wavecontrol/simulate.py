@@ -454,7 +454,8 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     smoother, are left to the step control.
 
     For thousands of channels the delay lines are read by a compiled loop
-    (numba; threads for very many channels, see `wavecontrol.kernels`).  A
+    (a C extension; threads for very many channels, see
+    `wavecontrol.kernels`).  A
     core built for a large network can declare facts on its `DelaySystem`:
     channels that carry one signal (``shared_entries``: one history row per
     signal), entries and outputs that are linear maps of the states
