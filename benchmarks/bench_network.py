@@ -5,7 +5,7 @@ delays uniform on [0.3, 0.7] s per link and direction, states held at
 x0 ~ U(-1, 1) before 0, 20 s simulated, built with
 `wavecontrol.consensus_network` and run on its vectorised path with
 `wavecontrol.simulate` (atol 1e-9).  Each case runs in a fresh subprocess,
-so that its time includes loading the compiled history reads and its peak
+so that its time includes everything after the import and its peak
 resident memory is its own.
 
 1. n = 10,000 (and 100,000) at rtol 1e-6 (the default) and 1e-5; with

@@ -263,7 +263,16 @@ def test_the_compiled_reads_are_built_where_a_c_compiler_is():
     cc = (sysconfig.get_config_var("CC") or "cc").split()[0]
     if shutil.which(cc) is None:
         pytest.skip(f"no C compiler ({cc}): the extension is optional")
-    import wavecontrol._reads                # noqa: F401  (built at install)
+    import wavecontrol
+    try:
+        import wavecontrol._reads            # noqa: F401  (built at install)
+    except ImportError:
+        pytest.fail(
+            f"wavecontrol was imported from {wavecontrol.__path__[0]}, "
+            f"which has no compiled reads: run the tests against the "
+            f"installed package (`pytest`, not `python -m pytest`, which "
+            f"puts a checkout's source tree first), or install the checkout "
+            f"in place (`pip install -e .`)")
 
 
 @needs_jit
