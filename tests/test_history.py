@@ -78,6 +78,17 @@ needs_jit = pytest.mark.skipif(not kernels.available(),
                                reason="compiled reads not built")
 
 
+@pytest.fixture(params=["numpy", "compiled"])
+def reads(request, monkeypatch):
+    """Histories made in the test read in numpy, or compiled (skipped if
+    the extension is not built)."""
+    if request.param == "numpy":
+        monkeypatch.setattr(kernels, "MIN_CHANNELS", 10 ** 9)
+    elif not kernels.available():
+        pytest.skip("compiled reads not built")
+    return request.param
+
+
 @needs_jit
 @pytest.mark.parametrize("rows", ["stages", "unsorted", "one", "outside"])
 def test_compiled_reads_are_bit_identical_to_numpy(rows):
@@ -112,10 +123,12 @@ def test_compiled_reads_are_bit_identical_to_numpy(rows):
 
 
 @needs_jit
-def test_many_channels_use_the_compiled_reads_with_the_same_result(
-        monkeypatch):
+@pytest.mark.parametrize("n", [3, 300])
+def test_simulations_are_the_same_with_compiled_and_numpy_reads(
+        monkeypatch, n):
+    # a ring of n nodes: 2n channels (n = 3: no cursors in numpy), with
+    # kink sub-steps (delays 0.3-0.7 s inside [0, 2])
     import wavecontrol as wc
-    n = 1100                                  # 2200 channels
     net = wc.consensus_network(wc.ring_graph(n),
                                delays=("uniform", 0.3, 0.7, 4))
     x0 = np.random.default_rng(2).uniform(-1, 1, n)
@@ -128,12 +141,44 @@ def test_many_channels_use_the_compiled_reads_with_the_same_result(
     np.testing.assert_array_equal(fast, slow)
 
 
-@pytest.mark.parametrize("nd", [40, 2100])           # numpy and compiled
-def test_shared_rows_read_like_duplicated_channels(nd):
+@needs_jit
+def test_outputs_read_after_old_pieces_are_dropped(monkeypatch):
+    # y = x(t - 1) read at the output times, after the step's append has
+    # dropped old pieces (80 s forced at 3 rad/s: 251 dropped): the
+    # step-end cursors left by the stage read must be shifted like the
+    # others (they were not: stale cursors, caught by the compiled read)
+    import control as ct
+    import wavecontrol as wc
+    core = ct.nlsys(lambda t, x, u, p: -u[0:1] + np.sin(3 * t),
+                    lambda t, x, u, p: np.array([u[0], x[0]]),
+                    inputs=["w"], outputs=["y", "z"], states=1)
+    sys = wc.DelaySystem(core, [1.0])
+    T = np.linspace(0, 80, 801)
+    dropped = [0]
+    make_room = ChannelHistory._make_room
+
+    def spy(self, t_now):
+        make_room(self, t_now)
+        dropped[0] = max(dropped[0], self.shifted)
+
+    monkeypatch.setattr(ChannelHistory, "_make_room", spy)
+    fast = wc.simulate(sys, T, 0, [1.0])
+    assert fast.success and dropped[0] > 200
+    monkeypatch.setattr(kernels, "MIN_CHANNELS", 10 ** 9)
+    slow = wc.simulate(sys, T, 0, [1.0])
+    np.testing.assert_array_equal(fast.outputs, slow.outputs)
+    # and y(t) = x(t - 1), x on the grid 10 samples earlier
+    np.testing.assert_allclose(fast.outputs[0, 10:], fast.states[0, :-10],
+                               rtol=0, atol=1e-6)
+
+
+def test_shared_rows_read_like_duplicated_channels(reads):
+    nd = 40
     rng = np.random.default_rng(5)
     shared = np.arange(nd) - (np.arange(nd) % 3)       # triples share a row
     full = ChannelHistory(nd, 4, capacity=4)
     rows = ChannelHistory(nd, 4, capacity=4, shared=shared)
+    assert rows.compiled == full.compiled == (reads == "compiled")
     assert rows.nrows == len(range(0, nd, 3))
     edges = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.1, 30))])
     for j in range(30):
@@ -194,13 +239,14 @@ def test_threaded_reads_equal_one_thread(monkeypatch):
         kernels.read_rows(*args, np.empty((5, h.nchannels)), h._sub())
 
 
-@pytest.mark.parametrize("nd", [40, 2100])           # numpy and compiled
-def test_sub_pieces_replace_their_rows_piece_in_every_read(nd):
+def test_sub_pieces_replace_their_rows_piece_in_every_read(reads):
     # rows 3 and 7 split the piece [1, 2] at 1.25 / (1.5, 1.6): reads there
     # must follow the sub-pieces' own polynomials (checked by hand), the
     # other rows their piece; and pruning old pieces keeps them
+    nd = 40
     rng = np.random.default_rng(11)
-    h = ChannelHistory(nd, 4, capacity=4, keep=3.5)
+    h = ChannelHistory(nd, 4, capacity=4, keep=2.5)
+    assert h.compiled == (reads == "compiled")
     whole = rng.standard_normal((nd, 5))
     before = rng.standard_normal((nd, 5))
     h.append(0.0, 1.0, before)
@@ -251,7 +297,8 @@ def test_sub_pieces_replace_their_rows_piece_in_every_read(nd):
 
 @needs_jit
 def test_compiled_read_of_no_rows():
-    h, edges, rng = _filled(nd=2100, npieces=5, seed=3)
+    h, edges, rng = _filled(nd=50, npieces=5, seed=3)
+    assert h.compiled
     tau = rng.uniform(0.0, 0.1, h.nchannels)
     got = h.read_rows(np.empty(0), np.empty(0), tau, h.cursor(0.2 - tau))
     assert got.shape == (0, h.nchannels)

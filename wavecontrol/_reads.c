@@ -59,6 +59,17 @@ static int take(bufs *b, PyObject *obj, const char *name, char kind,
     return 0;
 }
 
+/* a whole number (int, numpy integer) into *v; -1 with TypeError if not */
+static int as_index(PyObject *obj, const char *name, Py_ssize_t *v)
+{
+    *v = PyNumber_AsSsize_t(obj, PyExc_OverflowError);
+    if (*v == -1 && PyErr_Occurred()) {
+        PyErr_Format(PyExc_TypeError, "%s must be a whole number", name);
+        return -1;
+    }
+    return 0;
+}
+
 static double value(double s, double a, double b, const double *c)
 {
     double th = s - a;
@@ -210,10 +221,9 @@ static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t na
                      nargs);
         return NULL;
     }
-    Py_ssize_t n = PyLong_AsSsize_t(argv[1]);
-    Py_ssize_t k0 = PyLong_AsSsize_t(argv[12]);
-    Py_ssize_t k1 = PyLong_AsSsize_t(argv[13]);
-    if (PyErr_Occurred())
+    Py_ssize_t n, k0, k1;
+    if (as_index(argv[1], "n", &n) || as_index(argv[12], "k0", &k0) ||
+        as_index(argv[13], "k1", &k1))
         return NULL;
     const int times = argv[7] != Py_None;
     bufs B = {.n = 0};
@@ -324,9 +334,11 @@ static PyObject *reads_advance(PyObject *self, PyObject *const *argv,
         return NULL;
     }
     bufs B = {.n = 0};
-    Py_ssize_t n = PyLong_AsSsize_t(argv[1]);
+    Py_ssize_t n;
+    if (as_index(argv[1], "n", &n))
+        return NULL;
     double t_now = PyFloat_AsDouble(argv[3]);
-    if (PyErr_Occurred())
+    if (t_now == -1.0 && PyErr_Occurred())
         return NULL;
     if (take(&B, argv[0], "tb", 'd', 1, 0) ||
         take(&B, argv[2], "cur", 'q', 1, 1) ||

@@ -124,7 +124,10 @@ class ChannelHistory:
         if n and t0 != self._tb[n]:
             raise RuntimeError("history pieces must be contiguous")
         if n == self._coef.shape[0]:
-            self._make_room(t1)
+            # the window behind the new piece's start: values at times in
+            # [t0, t1] (the outputs inside the step) are read at or after
+            # t0 - keep
+            self._make_room(t0)
             n = self._n
         if n == 0:
             self._tb[0] = t0

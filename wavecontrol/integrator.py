@@ -209,9 +209,11 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         s = t[..., None] - tau
         return hist(s, s + shift[..., None], start=start)
 
-    # piece of t - tau for each channel (many channels only: for a few, a
-    # binary search is as cheap), kept valid when old pieces are dropped
-    cur = {"idx": hist.cursor(t0 - tau) if nd >= 64 else None,
+    # piece of t - tau for each channel (compiled reads, or many channels:
+    # for a few, numpy's binary search is as cheap), kept valid when old
+    # pieces are dropped
+    cur = {"idx": hist.cursor(t0 - tau) if nd >= 64 or (nd and hist.compiled)
+           else None,
            "dropped": hist.shifted}
 
     def cursor_now():
@@ -381,6 +383,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             break
         Wst = lookup(t + c_all * h, c_all, h, rows_sorted=not neutral,
                      nxt=cur_next)
+        # the pieces dropped when cur_next's indices were taken
+        next_dropped = cur["dropped"]
         K[0] = k1
         for i in range(1, 6):
             ti = t + C[i] * h
@@ -518,9 +522,11 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         if need_out:
             z_t = yz_new[ny:]
         if use_next:
-            # (indices of before the append: cursor_now shifts them if it
-            # dropped pieces)
+            # indices of before the append (and of any read since, which
+            # may have shifted cur["idx"]): cursor_now shifts them by the
+            # pieces dropped since
             cur["idx"], cur_next = cur_next, cur["idx"]
+            cur["dropped"] = next_dropped
         else:
             advance_cursor(t)
         if nx and np.max(np.abs(x)) > max_abs:

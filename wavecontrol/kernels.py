@@ -12,8 +12,10 @@ floating-point contraction off, so that its results are bit-identical to
 
 The extension is optional: where it was not built (no C compiler at
 install) or is switched off by the environment variable
-``WAVECONTROL_NO_COMPILED``, every read takes the numpy path.  It is used
-from `MIN_CHANNELS` channels on.  Reads of very many channels are shared
+``WAVECONTROL_NO_COMPILED``, every read takes the numpy path.  Otherwise
+it serves every history from `MIN_CHANNELS` channels on (one: a call costs
+a few microseconds, 10-30 times less than the numpy read of the same rows,
+at any size).  Reads of very many channels are shared
 between threads on disjoint channel ranges (the loop releases the GIL; the
 threads live for one read, so nothing is left running across a fork).
 """
@@ -28,8 +30,9 @@ import numpy as np
 __all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "available",
            "read_rows", "advance"]
 
-#: channels from which `ChannelHistory` uses the compiled reads
-MIN_CHANNELS = 2048
+#: channels from which `ChannelHistory` uses the compiled reads (every
+#: history; the tests raise it to reach the numpy reads)
+MIN_CHANNELS = 1
 #: channels from which a read is shared between threads (the loop releases
 #: the GIL; one short-lived thread per extra core, at most 4 threads, or
 #: the number in the environment variable WAVECONTROL_THREADS)

@@ -453,10 +453,10 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     kinks t0 + tau_k instead (see `wavecontrol.kinks`); the higher levels,
     smoother, are left to the step control.
 
-    For thousands of channels the delay lines are read by a compiled loop
-    (a C extension; threads for very many channels, see
-    `wavecontrol.kernels`).  A
-    core built for a large network can declare facts on its `DelaySystem`:
+    The delay lines are read by a compiled loop (a C extension built at
+    install, with a numpy fallback; threads for very many channels, see
+    `wavecontrol.kernels`).  A core built for a large network can declare
+    facts on its `DelaySystem`:
     channels that carry one signal (``shared_entries``: one history row per
     signal), entries and outputs that are linear maps of the states
     (``entry_map``: the channel pieces come from the states' dense output;
