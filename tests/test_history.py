@@ -356,3 +356,38 @@ def test_compiled_reads_reject_bad_arrays():
         kernels.advance(h._tb, h._n, bad, 0.3, tau)
     with pytest.raises(TypeError, match="20 arguments expected"):
         kernels._state["read"](h._tb)
+
+
+def test_a_missing_extension_warns_once_for_large_histories(monkeypatch):
+    import subprocess
+    import sys
+    import warnings
+    # in a fresh process with the extension made unimportable
+    code = ("import sys, warnings; sys.modules['wavecontrol._reads'] = None; "
+            "from wavecontrol import kernels, history; "
+            "warnings.simplefilter('always'); "
+            "with_ws = []\n"
+            "for nd in (100, 3000, 3000):\n"
+            "    with warnings.catch_warnings(record=True) as ws:\n"
+            "        h = history.ChannelHistory(nd, 4)\n"
+            "    with_ws.append(len(ws))\n"
+            "print(kernels.available(), h.compiled, with_ws, "
+            "ws and str(ws[0].message) or '')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                         text=True, check=True).stdout
+    # one warning: for the large history only, and only the first time
+    assert out.startswith("False False [0, 1, 0]"), out
+    # switched off on purpose: no warning
+    monkeypatch.setitem(kernels._state, "loaded", True)
+    monkeypatch.setitem(kernels._state, "read", None)
+    monkeypatch.setitem(kernels._state, "why", None)
+    monkeypatch.setitem(kernels._state, "warned", False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert not ChannelHistory(5000, 4).compiled
+    # missing: the message names the cause and the fix
+    monkeypatch.setitem(kernels._state, "why", "no module named _reads")
+    with pytest.warns(kernels.CompiledReadsMissing,
+                      match=r"missing \(no module named _reads\).*5000 "
+                            r"channels.*C compiler.*WAVECONTROL_NO_COMPILED"):
+        ChannelHistory(5000, 4)

@@ -90,10 +90,12 @@ class ChannelHistory:
         self._stb = np.empty(0)
         self._scoef = np.empty((0, self.degree + 1))
         self._ns = 0
-        # compiled reads for many channels (see `kernels`)
+        # compiled reads (see `kernels`)
         self.compiled = (self.degree == 4
                          and self.nchannels >= kernels.MIN_CHANNELS
                          and kernels.available())
+        if self.degree == 4 and not self.compiled:
+            kernels.warn_if_missing(self.nchannels)
 
     @property
     def npieces(self) -> int:

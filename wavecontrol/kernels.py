@@ -27,7 +27,8 @@ import os
 
 import numpy as np
 
-__all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "available",
+__all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "WARN_CHANNELS",
+           "CompiledReadsMissing", "available", "warn_if_missing",
            "read_rows", "advance"]
 
 #: channels from which `ChannelHistory` uses the compiled reads (every
@@ -54,7 +55,35 @@ def _nthreads() -> int:
     return min(cores, 4)
 
 
-_state = {"loaded": False, "read": None, "advance": None}
+_state = {"loaded": False, "read": None, "advance": None, "why": None,
+          "warned": False}
+
+#: channels from which a history read in numpy because the extension is
+#: missing (not switched off) warns, once per process
+WARN_CHANNELS = 2048
+
+
+class CompiledReadsMissing(UserWarning):
+    """The compiled reads were not built: large networks run slower."""
+
+
+def warn_if_missing(nchannels: int) -> None:
+    """Warn once if a history of `nchannels` channels (at least
+    `WARN_CHANNELS`) must read in numpy because the extension could not be
+    imported (not when it is switched off on purpose)."""
+    _load()
+    if (_state["read"] is None and _state["why"] is not None
+            and not _state["warned"] and nchannels >= WARN_CHANNELS):
+        import warnings
+        _state["warned"] = True
+        warnings.warn(
+            f"wavecontrol's compiled delay-line reads are missing "
+            f"({_state['why']}): the {nchannels} channels are read in numpy, "
+            f"several times slower.  Reinstall wavecontrol where a C compiler "
+            f"and the Python headers are (pip install --force-reinstall "
+            f"--no-deps wavecontrol from its source), or set "
+            f"WAVECONTROL_NO_COMPILED=1 to read in numpy without this "
+            f"warning.", CompiledReadsMissing, stacklevel=3)
 
 
 def _load():
@@ -65,7 +94,8 @@ def _load():
         return
     try:
         from wavecontrol import _reads
-    except ImportError:                     # pragma: no cover - not built
+    except ImportError as exc:
+        _state["why"] = str(exc)
         return
     _state["read"] = _reads.read
     _state["advance"] = _reads.advance
