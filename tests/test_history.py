@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from wavecontrol import kernels
 from wavecontrol.history import ChannelHistory
@@ -391,3 +393,60 @@ def test_a_missing_extension_warns_once_for_large_histories(monkeypatch):
                       match=r"missing \(no module named _reads\).*5000 "
                             r"channels.*C compiler.*WAVECONTROL_NO_COMPILED"):
         ChannelHistory(5000, 4)
+
+
+@needs_jit
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(1, 40), st.integers(1, 12), st.integers(1, 7),
+       st.booleans(), st.integers(0, 2 ** 32 - 1))
+def test_compiled_reads_equal_numpy_on_random_histories(nd, npieces, m,
+                                                        ordered, seed):
+    # random pieces (some with sub-pieces on random rows), delays, stage
+    # rows in or out of order, per-channel times: the C loop and the numpy
+    # reads agree bit for bit, and so do their cursors
+    rng = np.random.default_rng(seed)
+    h = ChannelHistory(nd, 4, capacity=4, keep=np.inf)
+    edges = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.3,
+                                                          npieces))])
+    for j in range(npieces):
+        t0, t1 = edges[j], edges[j + 1]
+        sub = None
+        split = np.flatnonzero(rng.random(nd) < 0.3)
+        if rng.random() < 0.5 and split.size:
+            rows, ta, tb = [], [], []
+            for q in split:
+                cuts = np.sort(rng.uniform(t0, t1, rng.integers(1, 4)))
+                pts = np.concatenate([[t0], cuts, [t1]])
+                rows += [q] * (pts.size - 1)
+                ta += list(pts[:-1])
+                tb += list(pts[1:])
+            sub = (rows, ta, tb, rng.standard_normal((len(rows), 5)))
+        h.append(t0, t1, rng.standard_normal((nd, 5)), sub=sub)
+    assert h.compiled
+    tau = rng.uniform(0.0, edges[-1], nd)
+    tau[rng.random(nd) < 0.2] = 0.0
+    t = rng.uniform(0.0, edges[-1] * 1.1)
+    hstep = rng.uniform(0.001, 0.5)
+    c = np.sort(rng.random(m)) if ordered else rng.random(m)
+    rows_t = t + c * hstep
+    shifts = (0.5 - c) * 1e-9 * hstep
+    start = h.cursor(rows_t.min() - tau + shifts.min() - 1e-12)
+    s = rows_t[:, None] - tau
+    want = h(s, s + shifts[:, None], start=start.copy())
+    got = np.empty_like(want)
+    nxt = np.empty(nd, dtype=np.int64)
+    kernels.read_rows(h._tb, h._n, h._coef, h._chan, tau, rows_t, shifts,
+                      start.copy(), got, h._sub(), nxt=nxt)
+    np.testing.assert_array_equal(got, want)
+    if ordered:
+        # the cursors left: each channel's piece of the last row
+        np.testing.assert_array_equal(
+            nxt, h.advance(start.copy(), rows_t[-1] - tau + shifts[-1]))
+    # per-channel times for a subset of the channels
+    chans = np.flatnonzero(rng.random(nd) < 0.6)
+    if chans.size:
+        S = rng.uniform(-0.1, edges[-1] + 0.1, (m, chans.size))
+        cur = h.cursor(S.min(axis=0))
+        np.testing.assert_array_equal(h.read_at(S, S, chans, cur),
+                                      h(S, S, chans=chans))
