@@ -352,8 +352,24 @@ def test_compiled_reads_reject_bad_arrays():
         read(n=h._n + 50)
     bad = h.cursor(0.3 - tau)
     bad[7] = h._n
-    with pytest.raises(ValueError, match="cursor lies outside the history"):
+    with pytest.raises(ValueError, match="cursor or sub-piece index lies "
+                                         "outside the history"):
         read(cur=bad)
+    badrows = h._chan.copy()
+    badrows[3] = h.nrows
+    with pytest.raises(ValueError, match="row, cursor"):
+        read(rows=badrows)
+    # a sub-piece index past the sub-pieces
+    sptr, sfirst, skey, sta, stb, scoef = h._sub()
+    sptr = np.arange(sptr.size, dtype=np.int64)         # one per piece
+    sfirst = np.full((h._n, h.nrows), 99, dtype=np.int64)
+    one = (sptr, sfirst, np.zeros(h._n, dtype=np.int64), np.zeros(h._n),
+           np.ones(h._n), np.zeros((h._n, 5)))
+    with pytest.raises(ValueError, match="sub-piece index"):
+        kernels.read_rows(h._tb, h._n, h._coef, h._chan, tau,
+                          rows_t[::-1].copy(),
+                          shifts, h.cursor(0.3 - tau), np.empty((2, nd)),
+                          one)
     with pytest.raises(ValueError, match="cursor lies outside the history"):
         kernels.advance(h._tb, h._n, bad, 0.3, tau)
     with pytest.raises(TypeError, match="20 arguments expected"):

@@ -98,8 +98,8 @@ typedef struct {
     Py_ssize_t n, m, nrows, ldo, lds, ns, k0, k1;
 } args;
 
-/* 0, or -1 if a cursor or row lies outside the history (nothing is read
- * past that channel) */
+/* 0, or -1 if a cursor, row or sub-piece index lies outside the history
+ * (nothing is read past that channel) */
 static int loop(const args *A)
 {
     const double *tb = A->tb, *coef = A->coef;
@@ -184,6 +184,8 @@ static int loop(const args *A)
                 if (A->sptr[p] < A->sptr[p + 1]) {
                     e = A->sfirst[p * nrows + q];
                     key = p * nrows + q;
+                    if (e >= ns)
+                        return -1;
                 }
                 load = 1;
             }
@@ -317,8 +319,8 @@ static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t na
     release(&B);
     if (rc < 0) {
         PyErr_SetString(PyExc_ValueError,
-                        "read: a channel's row or cursor lies outside the "
-                        "history");
+                        "read: a channel's row, cursor or sub-piece index "
+                        "lies outside the history");
         return NULL;
     }
     Py_RETURN_NONE;
