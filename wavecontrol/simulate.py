@@ -545,7 +545,7 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
                     f"{tau.min():g}: the explicit scheme needs steps no "
                     "longer than every delay")
         tmax = float(tau.max()) if nd else 0.0
-        hist = ChannelHistory(nd, 4, capacity=256, keep=tmax * (1 + 1e-9),
+        hist = ChannelHistory(nd, 4, capacity=64, keep=tmax * (1 + 1e-9),
                               shared=sys.shared_entries)
         if nd:
             a = t0 - tmax * (1 + 1e-9) - 1e-12
