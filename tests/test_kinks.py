@@ -53,6 +53,49 @@ def test_sub_steps_at_kinks_are_as_accurate_as_landing_on_them():
     assert e_split < e_over / 4
 
 
+def test_a_history_that_jumps_at_t0_is_split_at_two_levels():
+    # history cos(t) x0 from t0 = 5: the entries jump at t0, the delayed
+    # values jump at t0 + tau_k (a fresh derivative after each) and the
+    # states they reach send kinks on to t0 + tau_k + tau_j.  Reference:
+    # landing on every sum of one and two delays (breakpoints), rtol 1e-11
+    sys, plain = _ring(30)
+    x0 = np.random.default_rng(4).uniform(-1, 1, 30)
+    T = np.linspace(5.0, 8.0, 31)
+
+    def hist(t):
+        return np.cos(t) * x0
+
+    ref = wc.simulate(plain, T, 0, x0, history=hist, rtol=1e-11,
+                      atol=1e-13, max_breakpoints=10 ** 4).outputs
+    split = wc.simulate(sys, T, 0, x0, history=hist, rtol=1e-6,
+                        breakpoints="none").outputs
+    over = wc.simulate(plain, T, 0, x0, history=hist, rtol=1e-6,
+                       breakpoints="none").outputs
+    e_split = np.abs(split - ref).max()
+    # (measured: 4.9e-7 split, 4.0e-5 stepping over; 4.7e-6 and 3.5e-5
+    # split at the first level without the fresh derivative)
+    assert e_split < 1e-6
+    assert e_split < np.abs(over - ref).max() / 20
+
+
+def test_second_level_kinks_are_the_sums_along_two_links():
+    # a chain 0 -> 1 -> 2 (channels 0: 0 -> 1, 1: 1 -> 2); only channel
+    # 0's entry jumps: block 1 kinks at t0 + tau_0, so channel 1 carries a
+    # kink to block 2 at t0 + tau_0 + tau_1
+    import scipy.sparse as sp
+    from wavecontrol.kinks import KinkSplitter
+    em = sp.csr_matrix(np.array([[1.0, 0, 0], [0, 1.0, 0]]))
+    tau = np.array([0.3, 0.5])
+    ks = KinkSplitter(2.0, tau, [0, 1, 2], [1, 2], em,
+                      jumps=np.array([True, False]), entry_map=em)
+    np.testing.assert_allclose(ks.kt, [2.3, 2.5, 2.8])
+    np.testing.assert_array_equal(ks.kb, [1, 2, 2])
+    # no jumps: the first level only
+    ks = KinkSplitter(2.0, tau, [0, 1, 2], [1, 2], em,
+                      jumps=np.array([False, False]), entry_map=em)
+    np.testing.assert_allclose(ks.kt, [2.3, 2.5])
+
+
 def test_outputs_inside_split_steps_follow_the_sub_steps():
     # dense output times: many outputs inside the first passage through
     # the delays, against the landing reference

@@ -303,7 +303,13 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                                 None if idx is None else idx[chans])
         check_blocks(core_rhs, t0, x, w, *state_blocks, first_mismatch)
         nfev += 6
-        splitter = KinkSplitter(t0, tau, *state_blocks, Cz)
+        # entries that jump at t0 (a history not continuous with x0)
+        z_left = hist(np.full(nd, t0), np.full(nd, t0 - 1e-12 * max(
+            1.0, abs(t0))))
+        jumps = np.abs(z_t - z_left) > atol + rtol * np.maximum(
+            np.abs(z_left), np.abs(z_t))
+        splitter = KinkSplitter(t0, tau, *state_blocks, Cz, jumps=jumps,
+                                entry_map=entry_map)
     ip = 1                               # next output index
 
     def rms(v):

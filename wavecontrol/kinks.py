@@ -18,6 +18,11 @@ step start to the kink, from kink to kink, and on to the step end, each
 sub-step a Dormand-Prince step over smooth inputs.  Their history rows get
 one sub-piece per sub-step (`ChannelHistory.append`), so the stored
 history is as accurate as the sub-steps.
+
+A history that is not continuous with the initial state makes the entries
+jump at t0: the delayed values then jump at t0 + tau_k (each sub-step after
+a kink starts from a fresh derivative), and the kinks move one level on,
+to t0 + tau_j + tau_k, where the receivers take sub-steps as well.
 """
 
 from __future__ import annotations
@@ -90,19 +95,44 @@ class KinkSplitter:
         History rows as a map of the states (the entry map of the stored
         rows); each row reads the states of one block (checked by
         `DelaySystem`).
+    jumps : ndarray of bool (nd,), optional
+        The channels whose entry jumps at t0 (a history that is not
+        continuous with the initial state).  Their values jump, not kink,
+        at t0 + tau_k, so each sub-step after a kink starts from a fresh
+        derivative instead of the previous sub-step's last stage; and the
+        states they reach kink at t0 + tau_k, so the channels leaving those
+        states carry kinks to t0 + tau_k + tau_j (the second level),
+        where their receivers take sub-steps too.
+    entry_map : scipy.sparse matrix (nd, nx), optional
+        The channels' entries as a map of the states (needed with `jumps`:
+        the block each channel leaves).
     """
 
-    def __init__(self, t0, tau, state_block, channel_block, Cz):
-        self.kt = t0 + np.asarray(tau, dtype=float)
-        self.order = np.argsort(self.kt, kind="stable")
-        self.kt = self.kt[self.order]
-        self.tau = np.asarray(tau, dtype=float)
+    def __init__(self, t0, tau, state_block, channel_block, Cz, jumps=None,
+                 entry_map=None):
+        tau = np.asarray(tau, dtype=float)
         sb = np.asarray(state_block, dtype=np.int64)
         cb = np.asarray(channel_block, dtype=np.int64)
         nb = int(max(sb.max(initial=-1), cb.max(initial=-1))) + 1
         self.cb = cb
         self.sptr, self.sidx = _group(sb, nb)
         self.cptr, self.cidx = _group(cb, nb)
+        self.jumps = jumps is not None and bool(np.any(jumps))
+        kt, kb = t0 + tau, cb
+        if self.jumps:
+            # second level: channel k leaves block src[k], whose states
+            # kink at t0 + tau_j for each jumping channel j it receives
+            em = entry_map.tocsr()
+            k = np.flatnonzero(np.diff(em.indptr) > 0)
+            src = sb[em.indices[em.indptr[k]]]
+            j, own = _members(self.cptr, self.cidx, src)
+            hit = np.asarray(jumps, dtype=bool)[j]
+            j, kk = j[hit], k[own[hit]]
+            kt = np.concatenate([kt, t0 + tau[j] + tau[kk]])
+            kb = np.concatenate([kb, cb[kk]])
+        order = np.argsort(kt, kind="stable")
+        self.kt, self.kb = kt[order], kb[order]
+        self.tau = tau
         Cz = Cz.tocsr()
         # block of each row (one, see DelaySystem; nb: a row of no states)
         rb = np.full(Cz.shape[0], nb, dtype=np.int64)
@@ -128,7 +158,7 @@ class KinkSplitter:
         if i0 >= i1:
             return None
         times = self.kt[i0:i1]
-        blk = self.cb[self.order[i0:i1]]
+        blk = self.kb[i0:i1]
         o = np.lexsort((times, blk))
         blk, times = blk[o], times[o]
         # one kink per block and time (kinks closer than rounding merge)
@@ -170,8 +200,19 @@ class KinkSplitter:
             Wr = read(s, s + shift, chans)
             xs = xS[pS]
             Kr = np.empty((7, pS.size))
-            Kr[0] = kS[pS]
             states = S[pS]
+            if r and self.jumps:
+                # after a kink that may be a jump of a delayed value: the
+                # derivative from the values on its right
+                s0 = ta_c - tau_c[pC]
+                w0 = read(s0[None, :], s0[None, :] + 0.5e-9 * L_c[None, :],
+                          chans)[0]
+                xf[states] = xs
+                wf[:] = Wst[0]
+                wf[chans] = w0
+                kS[pS] = rhs(ta_b[own_s[pS]].min(), xf, wf)[states]
+                nfev += 1
+            Kr[0] = kS[pS]
             # the other states and channels keep the step's values (their
             # blocks' derivatives, computed along, are not used)
             for i in range(1, 7):
