@@ -372,6 +372,11 @@ def test_compiled_reads_reject_bad_arrays():
                           one)
     with pytest.raises(ValueError, match="cursor lies outside the history"):
         kernels.advance(h._tb, h._n, bad, 0.3, tau)
+    with pytest.raises(TypeError, match="advance: cur must be a 1-d array "
+                                        "of int64"):
+        kernels.advance(h._tb, h._n, bad.astype(np.int32), 0.3, tau)
+    with pytest.raises(TypeError, match="n must be a whole number"):
+        kernels.advance(h._tb, 2.5, bad, 0.3, tau)
     with pytest.raises(TypeError, match="20 arguments expected"):
         kernels._state["read"](h._tb)
 

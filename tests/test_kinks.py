@@ -216,3 +216,9 @@ def test_network_outputs_come_from_the_states():
     sys, _ = _ring(6)
     M = sys.state_output_map.toarray()
     np.testing.assert_array_equal(M, np.eye(6))
+
+
+def test_second_level_kinks_need_the_entry_map():
+    from wavecontrol.kinks import KinkSplitter
+    with pytest.raises(ValueError, match="jumps need the entry_map"):
+        KinkSplitter(0.0, [0.3], [0, 1], [1], None, jumps=np.array([True]))

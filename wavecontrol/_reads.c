@@ -21,6 +21,7 @@
 typedef struct {
     Py_buffer v[NB];
     int n;
+    const char *fn;                 /* the function, for error messages */
 } bufs;
 
 static void release(bufs *b)
@@ -40,7 +41,7 @@ static int take(bufs *b, PyObject *obj, const char *name, char kind,
                 (writable ? PyBUF_WRITABLE : 0);
     if (PyObject_GetBuffer(obj, v, flags) < 0) {
         PyErr_Format(PyExc_TypeError,
-                     "read: %s must be a C-contiguous%s array", name,
+                     "%s: %s must be a C-contiguous%s array", b->fn, name,
                      writable ? " writable" : "");
         return -1;
     }
@@ -52,7 +53,7 @@ static int take(bufs *b, PyObject *obj, const char *name, char kind,
              (kind == 'd' ? f[0] == 'd' : (f[0] == 'l' || f[0] == 'q'));
     if (!ok || v->ndim != ndim) {
         PyErr_Format(PyExc_TypeError,
-                     "read: %s must be a %d-d array of %s", name, ndim,
+                     "%s: %s must be a %d-d array of %s", b->fn, name, ndim,
                      kind == 'd' ? "float64" : "int64");
         return -1;
     }
@@ -228,7 +229,7 @@ static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t na
         as_index(argv[13], "k1", &k1))
         return NULL;
     const int times = argv[7] != Py_None;
-    bufs B = {.n = 0};
+    bufs B = {.n = 0, .fn = "read"};
     /* B.v: tb coef rows tau cur nxt out sptr sfirst skey sta stb scoef,
      * then rows_t shifts, or S SI */
     if (take(&B, argv[0], "tb", 'd', 1, 0) ||
@@ -335,7 +336,7 @@ static PyObject *reads_advance(PyObject *self, PyObject *const *argv,
                      "advance: 5 arguments expected, got %zd", nargs);
         return NULL;
     }
-    bufs B = {.n = 0};
+    bufs B = {.n = 0, .fn = "advance"};
     Py_ssize_t n;
     if (as_index(argv[1], "n", &n))
         return NULL;

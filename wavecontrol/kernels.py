@@ -1,4 +1,4 @@
-"""Compiled loops of the channel-history reads, for many channels.
+"""Compiled loops of the channel-history reads.
 
 Reading the delayed values of a step is, per channel, a walk forward from
 the channel's current piece and a Horner evaluation per stage time.  In
@@ -12,12 +12,13 @@ floating-point contraction off, so that its results are bit-identical to
 
 The extension is optional: where it was not built (no C compiler at
 install) or is switched off by the environment variable
-``WAVECONTROL_NO_COMPILED``, every read takes the numpy path.  Otherwise
-it serves every history from `MIN_CHANNELS` channels on (one: a call costs
-a few microseconds, 10-30 times less than the numpy read of the same rows,
-at any size).  Reads of very many channels are shared
-between threads on disjoint channel ranges (the loop releases the GIL; the
-threads live for one read, so nothing is left running across a fork).
+``WAVECONTROL_NO_COMPILED``, every read takes the numpy path (and a large
+history warns once if the extension is missing).  Otherwise it serves
+every history from `MIN_CHANNELS` channels on (one: a call costs a few
+microseconds, 10-30 times less than the numpy read of the same rows, at
+any size).  Reads of very many channels are shared between threads on
+disjoint channel ranges (the loop releases the GIL; the threads live for
+one read, so nothing is left running across a fork).
 """
 
 from __future__ import annotations
@@ -79,9 +80,9 @@ def warn_if_missing(nchannels: int) -> None:
         warnings.warn(
             f"wavecontrol's compiled delay-line reads are missing "
             f"({_state['why']}): the {nchannels} channels are read in numpy, "
-            f"several times slower.  Reinstall wavecontrol where a C compiler "
-            f"and the Python headers are (pip install --force-reinstall "
-            f"--no-deps wavecontrol from its source), or set "
+            f"several times slower.  Reinstall wavecontrol from its source "
+            f"where a C compiler and the Python headers are (in a checkout: "
+            f"pip install --force-reinstall --no-deps .), or set "
             f"WAVECONTROL_NO_COMPILED=1 to read in numpy without this "
             f"warning.", CompiledReadsMissing, stacklevel=3)
 

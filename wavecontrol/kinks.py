@@ -119,6 +119,9 @@ class KinkSplitter:
         self.cptr, self.cidx = _group(cb, nb)
         self.jumps = jumps is not None and bool(np.any(jumps))
         kt, kb = t0 + tau, cb
+        if self.jumps and entry_map is None:
+            raise ValueError("KinkSplitter: jumps need the entry_map (the "
+                             "block each channel leaves)")
         if self.jumps:
             # second level: channel k leaves block src[k], whose states
             # kink at t0 + tau_j for each jumping channel j it receives
@@ -210,7 +213,7 @@ class KinkSplitter:
                 xf[states] = xs
                 wf[:] = Wst[0]
                 wf[chans] = w0
-                kS[pS] = rhs(ta_b[own_s[pS]].min(), xf, wf)[states]
+                kS[pS] = rhs(t, xf, wf)[states]       # (time-invariant)
                 nfev += 1
             Kr[0] = kS[pS]
             # the other states and channels keep the step's values (their
