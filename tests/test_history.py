@@ -377,8 +377,26 @@ def test_compiled_reads_reject_bad_arrays():
         kernels.advance(h._tb, h._n, bad.astype(np.int32), 0.3, tau)
     with pytest.raises(TypeError, match="n must be a whole number"):
         kernels.advance(h._tb, 2.5, bad, 0.3, tau)
-    with pytest.raises(TypeError, match="20 arguments expected"):
+    with pytest.raises(TypeError, match="20 or 22 arguments expected"):
         kernels._state["read"](h._tb)
+    # the chunked form (threads sharing a counter)
+    a = (h._tb, h._n, h._coef, h._chan, tau, rows_t, shifts, None, None,
+         h.cursor(0.3 - tau), np.empty(nd, dtype=np.int64),
+         np.empty((2, nd)), 0, nd, *h._sub())
+    with pytest.raises(ValueError, match="chunk must be >= 1"):
+        kernels._state["read"](*a, np.zeros(1, dtype=np.int64), 0)
+    ro = np.zeros(1, dtype=np.int64)
+    ro.setflags(write=False)
+    with pytest.raises(TypeError, match="counter must be a C-contiguous "
+                                        "writable"):
+        kernels._state["read"](*a, ro, 7)
+    # one caller taking every chunk of 7 reads what the plain form reads
+    counter = np.zeros(1, dtype=np.int64)
+    kernels._state["read"](*a, counter, 7)
+    plain = np.empty((2, nd))
+    kernels._state["read"](*a[:11], plain, *a[12:])
+    np.testing.assert_array_equal(a[11], plain)
+    assert counter[0] >= nd
 
 
 def test_a_missing_extension_warns_once_for_large_histories(monkeypatch):
@@ -396,8 +414,11 @@ def test_a_missing_extension_warns_once_for_large_histories(monkeypatch):
             "    with_ws.append(len(ws))\n"
             "print(kernels.available(), h.compiled, with_ws, "
             "ws and str(ws[0].message) or '')")
+    import os
+    env = {k: v for k, v in os.environ.items()
+           if k != "WAVECONTROL_NO_COMPILED"}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True,
-                         text=True, check=True).stdout
+                         text=True, check=True, env=env).stdout
     # one warning: for the large history only, and only the first time
     assert out.startswith("False False [0, 1, 0]"), out
     # switched off on purpose: no warning

@@ -1,7 +1,7 @@
 /* Compiled channel-history reads of wavecontrol (see kernels.py).
  *
  * read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0, k1,
- *      sptr, sfirst, skey, sta, stb, scoef)
+ *      sptr, sfirst, skey, sta, stb, scoef[, counter, chunk])
  * advance(tb, n, cur, t_now, tau)
  *
  * The arithmetic and its order are those of ChannelHistory's numpy reads
@@ -15,8 +15,11 @@
 #include <Python.h>
 #include <stdint.h>
 #include <string.h>
+#if defined(_MSC_VER)
+#include <intrin.h>
+#endif
 
-#define NB 15                       /* buffers of read() */
+#define NB 16                       /* buffers of read() */
 
 typedef struct {
     Py_buffer v[NB];
@@ -69,6 +72,16 @@ static int as_index(PyObject *obj, const char *name, Py_ssize_t *v)
         return -1;
     }
     return 0;
+}
+
+/* *p += d atomically; the value before */
+static int64_t fetch_add(int64_t *p, int64_t d)
+{
+#if defined(_MSC_VER)
+    return _InterlockedExchangeAdd64((volatile __int64 *)p, d);
+#else
+    return __atomic_fetch_add(p, d, __ATOMIC_RELAXED);
+#endif
 }
 
 static double value(double s, double a, double b, const double *c)
@@ -219,9 +232,9 @@ static int loop(const args *A)
 static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t nargs)
 {
     (void)self;
-    if (nargs != 20) {
-        PyErr_Format(PyExc_TypeError, "read: 20 arguments expected, got %zd",
-                     nargs);
+    if (nargs != 20 && nargs != 22) {
+        PyErr_Format(PyExc_TypeError,
+                     "read: 20 or 22 arguments expected, got %zd", nargs);
         return NULL;
     }
     Py_ssize_t n, k0, k1;
@@ -313,10 +326,40 @@ static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t na
     A.ns = ns;
     A.k0 = k0;
     A.k1 = k1;
-    int rc;
-    Py_BEGIN_ALLOW_THREADS
-    rc = loop(&A);
-    Py_END_ALLOW_THREADS
+    int rc = 0;
+    if (nargs == 22) {
+        /* channels k0 <= k < k1 shared with other callers in chunks: each
+         * takes the next chunk from the counter until none is left */
+        Py_ssize_t chunk;
+        if (as_index(argv[21], "chunk", &chunk) ||
+            take(&B, argv[20], "counter", 'q', 1, 1)) {
+            release(&B);
+            return NULL;
+        }
+        if (chunk < 1 || B.v[B.n - 1].shape[0] < 1) {
+            PyErr_SetString(PyExc_ValueError,
+                            "read: chunk must be >= 1 and counter hold one "
+                            "int64");
+            release(&B);
+            return NULL;
+        }
+        int64_t *counter = B.v[B.n - 1].buf;
+        Py_BEGIN_ALLOW_THREADS
+        for (;;) {
+            int64_t c = fetch_add(counter, chunk);
+            if (c >= k1 - k0)
+                break;
+            A.k0 = k0 + c;
+            A.k1 = k1 - A.k0 > chunk ? A.k0 + chunk : k1;
+            if ((rc = loop(&A)) < 0)
+                break;
+        }
+        Py_END_ALLOW_THREADS
+    } else {
+        Py_BEGIN_ALLOW_THREADS
+        rc = loop(&A);
+        Py_END_ALLOW_THREADS
+    }
     release(&B);
     if (rc < 0) {
         PyErr_SetString(PyExc_ValueError,

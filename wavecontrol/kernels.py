@@ -139,35 +139,38 @@ def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
         fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, 0,
            nd, *sub)
         return
-    # disjoint channel ranges, one per thread (the arrays are only read,
-    # and `out` is written in disjoint columns)
-    cuts = [nd * j // nt for j in range(nt + 1)]
-    args = (tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out)
-    _in_threads(fn, args, cuts, sub)
+    # the channels in chunks that the threads take in turn from a shared
+    # counter (a thread that starts late takes fewer; the arrays are only
+    # read, and `out` is written in disjoint columns)
+    counter = np.zeros(1, dtype=np.int64)
+    chunk = max(256, nd // (8 * nt))
+    args = (tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, 0,
+            nd, *sub, counter, chunk)
+    _in_threads(fn, args, nt)
 
 
-def _in_threads(fn, args, cuts, sub):
-    """fn(*args, cuts[j], cuts[j + 1], *sub) for every j, the first range
-    in this thread and the others in new threads, joined before returning
-    (their errors re-raised here).  Low-level threads: `threading.Thread`
-    waits until a new thread runs, about 0.4 ms a read here."""
+def _in_threads(fn, args, nt):
+    """fn(*args) in this thread and in nt - 1 new ones, joined before
+    returning (their errors re-raised here).  Low-level threads:
+    `threading.Thread` waits until a new thread runs, about 0.4 ms a read
+    here."""
     done, errors = [], []
 
-    def run(j, lock):
+    def run(lock):
         try:
-            fn(*args, cuts[j], cuts[j + 1], *sub)
+            fn(*args)
         except BaseException as exc:        # pragma: no cover - defensive
             errors.append(exc)
         finally:
             lock.release()
 
-    for j in range(1, len(cuts) - 1):
+    for _ in range(nt - 1):
         lock = _thread.allocate_lock()
         lock.acquire()
-        _thread.start_new_thread(run, (j, lock))
+        _thread.start_new_thread(run, (lock,))
         done.append(lock)
     try:
-        fn(*args, cuts[0], cuts[1], *sub)
+        fn(*args)
     finally:
         for lock in done:
             lock.acquire()
