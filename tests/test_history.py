@@ -143,12 +143,13 @@ def test_simulations_are_the_same_with_compiled_and_numpy_reads(
     np.testing.assert_array_equal(fast, slow)
 
 
-@needs_jit
 def test_outputs_read_after_old_pieces_are_dropped(monkeypatch):
-    # y = x(t - 1) read at the output times, after the step's append has
-    # dropped old pieces (80 s forced at 3 rad/s: 251 dropped): the
-    # step-end cursors left by the stage read must be shifted like the
-    # others (they were not: stale cursors, caught by the compiled read)
+    # y = x(t - 1) read at the output times after the step's append has
+    # dropped old pieces (80 s forced at 3 rad/s: over 200 dropped).  Two
+    # bugs did show here: pieces were dropped behind the step's end, not
+    # its start, so an output inside the step could find its piece gone
+    # (0.015 off at one sample); and the step-end cursors left by the stage
+    # read were not shifted like the others (stale, caught by the C read)
     import control as ct
     import wavecontrol as wc
     core = ct.nlsys(lambda t, x, u, p: -u[0:1] + np.sin(3 * t),
@@ -164,14 +165,17 @@ def test_outputs_read_after_old_pieces_are_dropped(monkeypatch):
         dropped[0] = max(dropped[0], self.shifted)
 
     monkeypatch.setattr(ChannelHistory, "_make_room", spy)
-    fast = wc.simulate(sys, T, 0, [1.0])
-    assert fast.success and dropped[0] > 200
-    monkeypatch.setattr(kernels, "MIN_CHANNELS", 10 ** 9)
-    slow = wc.simulate(sys, T, 0, [1.0])
-    np.testing.assert_array_equal(fast.outputs, slow.outputs)
-    # and y(t) = x(t - 1), x on the grid 10 samples earlier
-    np.testing.assert_allclose(fast.outputs[0, 10:], fast.states[0, :-10],
-                               rtol=0, atol=1e-6)
+    runs = []
+    for compiled in ([True, False] if kernels.available() else [False]):
+        if not compiled:
+            monkeypatch.setattr(kernels, "MIN_CHANNELS", 10 ** 9)
+        r = wc.simulate(sys, T, 0, [1.0])
+        assert r.success and dropped[0] > 200
+        # y(t) = x(t - 1), x on the grid 10 samples earlier
+        np.testing.assert_allclose(r.outputs[0, 10:], r.states[0, :-10],
+                                   rtol=0, atol=1e-6)
+        runs.append(r.outputs)
+    np.testing.assert_array_equal(runs[0], runs[-1])
 
 
 def test_shared_rows_read_like_duplicated_channels(reads):
