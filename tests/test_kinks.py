@@ -28,10 +28,38 @@ def test_network_declares_its_nodes_as_blocks():
     np.testing.assert_array_equal(cb, net.link_dst)
     assert plain.state_blocks is None
     assert sys.with_delays(sys.delays * 2).state_blocks is sys.state_blocks
-    # leaders make the dynamics time-dependent: no blocks declared
+    # a leader that is a function of time makes the dynamics
+    # time-dependent: no blocks declared; a constant one does not
     led = wc.consensus_network(wc.ring_graph(6), delays=0.5,
-                               leader=1.0)
+                               leader=lambda t: np.sin(t))
     assert led.vectorised().state_blocks is None
+    led = wc.consensus_network(wc.ring_graph(6), delays=0.5, leader=1.0)
+    assert led.vectorised().state_blocks is not None
+
+
+def test_constant_leaders_keep_the_sub_steps_accurate():
+    # x0 = 2 on followers 1 and 11 through delayed links (0.4 s): against
+    # landing on every sum of one and two delays at rtol 1e-11
+    net = wc.consensus_network(wc.ring_graph(30),
+                               delays=("uniform", 0.3, 0.7, 5), leader=2.0,
+                               followers=[1, 11], leader_delays=0.4)
+    sys = net.vectorised()
+    plain = DelaySystem(sys.core, sys.delays,
+                        shared_entries=sys.shared_entries,
+                        entry_map=sys.entry_map)
+    x0 = np.random.default_rng(6).uniform(-1, 1, 30)
+    T = np.linspace(0, 3, 31)
+    ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
+                      max_breakpoints=10 ** 4).outputs
+    split = wc.simulate(sys, T, 0, x0, rtol=1e-6,
+                        breakpoints="none").outputs
+    over = wc.simulate(plain, T, 0, x0, rtol=1e-6,
+                       breakpoints="none").outputs
+    # (measured: 1.5e-6 split, 9.9e-6 stepping over; the same ring without
+    # the leader: 2.5e-6 and 6.2e-6)
+    e_split = np.abs(split - ref).max()
+    assert e_split < 2e-6
+    assert e_split < np.abs(over - ref).max() / 4
 
 
 def test_sub_steps_at_kinks_are_as_accurate_as_landing_on_them():

@@ -1528,11 +1528,13 @@ class Network:
                 and nch and not self._discrete:
             emap = sp.csr_matrix((np.ones(nch), (np.arange(nch), ch_src)),
                                  shape=(nch, lo))
-        # and with no leaders and no zero-delay links the nodes interact
-        # only through the delay lines (LTI nodes: time-invariant): each
-        # node is a block that may take its own sub-steps at kinks
+        # and with no zero-delay links and no leaders but constant ones
+        # (a constant input to their followers) the nodes interact only
+        # through the delay lines (LTI nodes: time-invariant): each node is
+        # a block that may take its own sub-steps at kinks
         blocks = None
-        if emap is not None and not self._leaders and zl.size == 0:
+        if emap is not None and zl.size == 0 and all(
+                ls.kind == "const" for ls in self._leaders):
             blocks = (np.repeat(np.arange(n), nx1), np.repeat(dst[dl], m))
         # identity node outputs: the outputs are states too
         ymap = None
