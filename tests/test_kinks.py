@@ -28,13 +28,53 @@ def test_network_declares_its_nodes_as_blocks():
     np.testing.assert_array_equal(cb, net.link_dst)
     assert plain.state_blocks is None
     assert sys.with_delays(sys.delays * 2).state_blocks is sys.state_blocks
-    # a leader that is a function of time makes the dynamics
-    # time-dependent: no blocks declared; a constant one does not
+    # a leader that is a function of time makes its followers
+    # time-dependent blocks; a constant one does not; leader systems
+    # declare no blocks
     led = wc.consensus_network(wc.ring_graph(6), delays=0.5,
-                               leader=lambda t: np.sin(t))
-    assert led.vectorised().state_blocks is None
+                               leader=lambda t: np.sin(t), followers=[2, 5])
+    np.testing.assert_array_equal(led.vectorised().state_blocks[2], [1, 4])
     led = wc.consensus_network(wc.ring_graph(6), delays=0.5, leader=1.0)
-    assert led.vectorised().state_blocks is not None
+    assert len(led.vectorised().state_blocks) == 2
+    led = wc.consensus_network(wc.ring_graph(6), delays=0.5,
+                               leader=ct.nlsys(
+                                   lambda t, x, u, p: -x,
+                                   lambda t, x, u, p: x, states=1,
+                                   inputs=0, outputs=1))
+    assert led.vectorised().state_blocks is None
+
+
+def test_followers_of_a_moving_leader_step_over_their_kinks():
+    # x0(t) = 10 sin(t / 2) on followers 1 and 11 (delayed 0.4 s): those two
+    # nodes depend on time and take no sub-steps, the others do; against
+    # landing on every sum of one and two delays at rtol 1e-11
+    net = wc.consensus_network(wc.ring_graph(30),
+                               delays=("uniform", 0.3, 0.7, 5),
+                               leader=lambda t: 10 * np.sin(t / 2),
+                               followers=[1, 11], leader_delays=0.4)
+    sys = net.vectorised()
+    plain = DelaySystem(sys.core, sys.delays,
+                        shared_entries=sys.shared_entries,
+                        entry_map=sys.entry_map)
+    x0 = np.random.default_rng(6).uniform(-1, 1, 30)
+    T = np.linspace(0, 3, 31)
+    ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
+                      max_breakpoints=10 ** 4).outputs
+    split = wc.simulate(sys, T, 0, x0, rtol=1e-6,
+                        breakpoints="none").outputs
+    over = wc.simulate(plain, T, 0, x0, rtol=1e-6,
+                       breakpoints="none").outputs
+    e_split = np.abs(split - ref).max() / np.abs(ref).max()
+    e_over = np.abs(over - ref).max() / np.abs(ref).max()
+    assert e_split < 2e-6
+    assert e_split < e_over / 2
+    # declared time-invariant, the followers are caught at t0
+    sb, cb, _ = sys.state_blocks
+    bad = DelaySystem(sys.core, sys.delays, entry_map=sys.entry_map,
+                      state_blocks=(sb, cb))
+    with pytest.raises(ValueError, match="block 0 time-invariant.*"
+                                         "time-dependent ones"):
+        wc.simulate(bad, T, 0, x0)
 
 
 def test_constant_leaders_keep_the_sub_steps_accurate():
@@ -167,12 +207,31 @@ def test_hand_written_blocks_match_the_undeclared_system():
 
 @pytest.mark.parametrize("kw, match", [
     (dict(c=0.5), "independent of the other blocks"),
-    (dict(wt=1.0), "time-invariant"),
+    (dict(wt=1.0), "block 0 time-invariant"),
 ])
 def test_wrong_block_declarations_are_caught_at_t0(kw, match):
     sys = DelaySystem(**_pair(**kw))
     with pytest.raises(ValueError, match=match):
         wc.simulate(sys, [0, 1], 0, [1.0, -0.5])
+
+
+def test_a_block_declared_time_dependent_steps_over_its_kinks():
+    kw = _pair(wt=1.0)
+    kw["state_blocks"] += ([0],)
+    with_b = DelaySystem(**kw)
+    kw.pop("state_blocks")
+    without = DelaySystem(**kw)
+    T = np.linspace(0, 3, 61)
+    ref = wc.simulate(without, T, 0, [1.0, -0.5], rtol=1e-11,
+                      atol=1e-13).states
+    got = wc.simulate(with_b, T, 0, [1.0, -0.5], rtol=1e-7,
+                      breakpoints="none").states
+    over = wc.simulate(without, T, 0, [1.0, -0.5], rtol=1e-7,
+                       breakpoints="none").states
+    # block 1 takes sub-steps, but it reads block 0's unsplit kinks: as
+    # accurate as stepping over them all (3.5e-7 and 3.6e-7 measured)
+    e_got, e_over = np.abs(got - ref).max(), np.abs(over - ref).max()
+    assert e_got < 1e-6 and e_got <= 1.05 * e_over
 
 
 @pytest.mark.parametrize("blocks, match", [
@@ -182,6 +241,9 @@ def test_wrong_block_declarations_are_caught_at_t0(kw, match):
     (([0, 1], [1.0, 0.0]), "channel_block must be 2 integers"),
     (([0, -1], [1, 0]), "negative block"),
     (([0, 0], [1, 0]), "block 1, which has no states"),
+    (([0, 1], [1, 0], [2]), "time-dependent block 2 has no states"),
+    (([0, 1], [1, 0], [0.5]), "time-dependent blocks must be a list"),
+    (([0, 1], [1, 0], [0], [1]), "or a triple"),
 ])
 def test_bad_state_blocks_are_refused(blocks, match):
     kw = _pair()

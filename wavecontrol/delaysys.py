@@ -169,10 +169,14 @@ def _check_state_blocks(blocks, nd, nx, nu, entry_map):
     if blocks is None:
         return None
     try:
-        sb, cb = blocks
-    except (TypeError, ValueError):
+        parts = tuple(blocks)
+    except TypeError:
+        parts = ()
+    if len(parts) not in (2, 3):
         raise TypeError("state_blocks must be a pair (state_block, "
-                        "channel_block) of integer arrays") from None
+                        "channel_block) of integer arrays, or a triple "
+                        "with the time-dependent blocks")
+    sb, cb, timed = parts[0], parts[1], parts[2:]
     out = []
     for name, a, n in (("state_block", sb, nx), ("channel_block", cb, nd)):
         a = np.asarray(a)
@@ -191,6 +195,20 @@ def _check_state_blocks(blocks, nd, nx, nu, entry_map):
     if missing.size:
         raise ValueError(f"state_blocks: channels are received by block "
                          f"{missing[0]}, which has no states")
+    if timed:
+        tb = np.asarray(timed[0])
+        if tb.ndim != 1 or (tb.size and not np.issubdtype(tb.dtype,
+                                                          np.integer)):
+            raise ValueError(f"state_blocks: the time-dependent blocks must "
+                             f"be a list of block numbers; got shape "
+                             f"{tb.shape}, dtype {tb.dtype}")
+        unknown = np.setdiff1d(tb, out[0])
+        if unknown.size:
+            raise ValueError(f"state_blocks: time-dependent block "
+                             f"{unknown[0]} has no states")
+        tb = np.unique(tb).astype(np.int64)
+        tb.setflags(write=False)
+        out.append(tb)
     if nu:
         raise ValueError(f"state_blocks needs a core without external "
                          f"inputs (it has {nu}): a block's derivative may "
@@ -249,15 +267,16 @@ class DelaySystem(ct.InputOutputSystem):
         computes the outputs at the requested times from the states, with
         no reads of the delayed values and no evaluations of the core
         (checked at t0).
-    state_blocks : (state_block, channel_block), optional
+    state_blocks : (state_block, channel_block[, time_blocks]), optional
         Declares that the states form blocks (``state_block[i]``: block of
         state i) that interact only through the delay lines: block b's
         derivative depends on its own states and on the delayed values of
         the channels it receives (``channel_block[k] == b``), not on other
-        states, not on time.  Needs `entry_map` and no external inputs.
-        `simulate` then lets the blocks that receive a kink t0 + tau_k
-        within a step take sub-steps at it (see `wavecontrol.kinks`), and
-        checks the declaration at t0.
+        states, and not on time unless b is listed in `time_blocks`.
+        Needs `entry_map` and no external inputs.  `simulate` then lets
+        the time-invariant blocks that receive a kink t0 + tau_k within a
+        step take sub-steps at it (see `wavecontrol.kinks`; the others
+        step over theirs), and checks the declaration at t0.
 
     Attributes
     ----------
@@ -366,7 +385,8 @@ class DelaySystem(ct.InputOutputSystem):
 
     @property
     def state_blocks(self):
-        """The declared (state_block, channel_block) pair, or None."""
+        """The declared (state_block, channel_block) pair (or triple, with
+        the time-dependent blocks), or None."""
         return self._state_blocks
 
     @property

@@ -169,11 +169,11 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     state_output_map : scipy.sparse matrix (ny, nx), optional
         y = state_output_map @ x (declared by the system, checked at t0):
         the outputs at the requested times come from the states alone.
-    state_blocks : (state_block, channel_block), optional
+    state_blocks : (state_block, channel_block[, time_blocks]), optional
         The core's states in blocks that interact only through the delay
         lines (declared by the system, checked at t0; used with
-        `entry_map`): the blocks that receive a kink t0 + tau_k inside a
-        step take sub-steps there (`kinks`).
+        `entry_map`): the time-invariant blocks that receive a kink
+        t0 + tau_k inside a step take sub-steps there (`kinks`).
     """
     tab = DormandPrince54
     A, C, B, E, P = tab.A, tab.C, tab.B, tab.E, tab.P
@@ -301,15 +301,17 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             idx = cursor_now()
             return hist.read_at(s_, si_, chans,
                                 None if idx is None else idx[chans])
-        check_blocks(core_rhs, t0, x, w, *state_blocks, first_mismatch)
-        nfev += 6
+        sb_, cb_, *tblocks = state_blocks
+        tblocks = tblocks[0] if tblocks else ()
+        check_blocks(core_rhs, t0, x, w, sb_, cb_, first_mismatch, tblocks)
+        nfev += 7
         # entries that jump at t0 (a history not continuous with x0)
         z_left = hist(np.full(nd, t0), np.full(nd, t0 - 1e-12 * max(
             1.0, abs(t0))))
         jumps = np.abs(z_t - z_left) > atol + rtol * np.maximum(
             np.abs(z_left), np.abs(z_t))
-        splitter = KinkSplitter(t0, tau, *state_blocks, Cz, jumps=jumps,
-                                entry_map=entry_map)
+        splitter = KinkSplitter(t0, tau, sb_, cb_, Cz, jumps=jumps,
+                                entry_map=entry_map, time_blocks=tblocks)
     ip = 1                               # next output index
 
     def rms(v):

@@ -106,10 +106,14 @@ class KinkSplitter:
     entry_map : scipy.sparse matrix (nd, nx), optional
         The channels' entries as a map of the states (needed with `jumps`:
         the block each channel leaves).
+    time_blocks : sequence of int, optional
+        Blocks whose derivative depends on time: they take no sub-steps
+        (the sub-steps of a round evaluate the core at one time for blocks
+        whose sub-steps start at different times).
     """
 
     def __init__(self, t0, tau, state_block, channel_block, Cz, jumps=None,
-                 entry_map=None):
+                 entry_map=None, time_blocks=()):
         tau = np.asarray(tau, dtype=float)
         sb = np.asarray(state_block, dtype=np.int64)
         cb = np.asarray(channel_block, dtype=np.int64)
@@ -133,6 +137,10 @@ class KinkSplitter:
             j, kk = j[hit], k[own[hit]]
             kt = np.concatenate([kt, t0 + tau[j] + tau[kk]])
             kb = np.concatenate([kb, cb[kk]])
+        # blocks whose derivative depends on time step over their kinks
+        # (the sub-steps evaluate the core at the step's stage times)
+        keep = ~np.isin(kb, np.asarray(time_blocks, dtype=np.int64))
+        kt, kb = kt[keep], kb[keep]
         order = np.argsort(kt, kind="stable")
         self.kt, self.kb = kt[order], kb[order]
         self.tau = tau
@@ -256,21 +264,27 @@ class KinkSplitter:
         return SplitStep(S, xS, kS, errS, rounds, sub, nfev)
 
 
-def check_blocks(rhs, t0, x, w, state_block, channel_block, mismatch):
+def check_blocks(rhs, t0, x, w, state_block, channel_block, mismatch,
+                 time_blocks=()):
     """Check a ``state_blocks`` declaration at t0 (raises ValueError).
 
-    The derivative must not change with time, and the derivatives of one
-    set of blocks must not change when the states or the received delayed
-    values of the other blocks do (two random splits of the blocks, each
-    half perturbed in turn).
+    The derivatives of the blocks not in `time_blocks` must not change with
+    time, and the derivatives of one set of blocks must not change when the
+    states or the received delayed values of the other blocks do (two
+    random splits of the blocks, each half perturbed in turn).
     """
     f0 = rhs(t0, x, w)
-    k = mismatch(f0, rhs(t0 + 1.0, x, w))
-    if k is not None:
-        raise ValueError(
-            f"state_blocks declares the core time-invariant, but state "
-            f"{k}'s derivative changes with t at t0: drop state_blocks")
     sb = np.asarray(state_block)
+    fixed = np.flatnonzero(~np.isin(sb, np.asarray(time_blocks, dtype=int)))
+    for dt in (1.0, 0.381966):
+        k = mismatch(f0[fixed], rhs(t0 + dt, x, w)[fixed]) if fixed.size \
+            else None
+        if k is not None:
+            raise ValueError(
+                f"state_blocks declares block {sb[fixed[k]]} time-invariant, "
+                f"but state {fixed[k]}'s derivative changes with t at t0: "
+                f"list the block among the time-dependent ones (the third "
+                f"entry of state_blocks) or drop state_blocks")
     cb = np.asarray(channel_block)
     nb = int(max(sb.max(initial=-1), cb.max(initial=-1))) + 1
     rng = np.random.default_rng(0)

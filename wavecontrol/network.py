@@ -1528,14 +1528,20 @@ class Network:
                 and nch and not self._discrete:
             emap = sp.csr_matrix((np.ones(nch), (np.arange(nch), ch_src)),
                                  shape=(nch, lo))
-        # and with no zero-delay links and no leaders but constant ones
-        # (a constant input to their followers) the nodes interact only
-        # through the delay lines (LTI nodes: time-invariant): each node is
-        # a block that may take its own sub-steps at kinks
+        # and with no zero-delay links and no leader systems the nodes
+        # interact only through the delay lines: each node is a block that
+        # may take its own sub-steps at kinks.  LTI nodes are time-invariant,
+        # and so are the followers of constant leaders (a constant input);
+        # the followers of leaders that are functions of time are not (they
+        # step over their kinks)
         blocks = None
         if emap is not None and zl.size == 0 and all(
-                ls.kind == "const" for ls in self._leaders):
+                ls.kind in ("const", "func") for ls in self._leaders):
             blocks = (np.repeat(np.arange(n), nx1), np.repeat(dst[dl], m))
+            timed = [np.asarray(ls.followers, dtype=np.int64)
+                     for ls in self._leaders if ls.kind == "func"]
+            if timed:
+                blocks += (np.unique(np.concatenate(timed)),)
         # identity node outputs: the outputs are states too
         ymap = None
         if single and fast_identity:
