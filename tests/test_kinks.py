@@ -8,14 +8,29 @@ import wavecontrol as wc
 from wavecontrol.delaysys import DelaySystem
 
 
-def _ring(n=40, seed=3):
+def _ring(n=40, seed=3, **kw):
+    """A ring network's declared core and the same core undeclared."""
     net = wc.consensus_network(wc.ring_graph(n),
-                               delays=("uniform", 0.3, 0.7, seed))
+                               delays=("uniform", 0.3, 0.7, seed), **kw)
     sys = net.vectorised()
-    plain = DelaySystem(sys.core, sys.delays,
-                        shared_entries=sys.shared_entries,
-                        entry_map=sys.entry_map)
-    return sys, plain
+    return sys, DelaySystem(sys.core, sys.delays,
+                            shared_entries=sys.shared_entries,
+                            entry_map=sys.entry_map)
+
+
+def _errors(sys, plain, T, x0, **kw):
+    """Largest errors at rtol 1e-6, breakpoints off, of the declared core
+    (sub-steps) and of the undeclared one (stepping over the kinks),
+    against landing on every sum of one and two delays at rtol 1e-11 (an
+    independent treatment); and the reference's largest value."""
+    ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
+                      max_breakpoints=10 ** 4, **kw).outputs
+    split = wc.simulate(sys, T, 0, x0, rtol=1e-6, breakpoints="none",
+                        **kw).outputs
+    over = wc.simulate(plain, T, 0, x0, rtol=1e-6, breakpoints="none",
+                       **kw).outputs
+    return (np.abs(split - ref).max(), np.abs(over - ref).max(),
+            np.abs(ref).max())
 
 
 def test_network_declares_its_nodes_as_blocks():
@@ -48,25 +63,13 @@ def test_followers_of_a_moving_leader_step_over_their_kinks():
     # x0(t) = 10 sin(t / 2) on followers 1 and 11 (delayed 0.4 s): those two
     # nodes depend on time and take no sub-steps, the others do; against
     # landing on every sum of one and two delays at rtol 1e-11
-    net = wc.consensus_network(wc.ring_graph(30),
-                               delays=("uniform", 0.3, 0.7, 5),
-                               leader=lambda t: 10 * np.sin(t / 2),
-                               followers=[1, 11], leader_delays=0.4)
-    sys = net.vectorised()
-    plain = DelaySystem(sys.core, sys.delays,
-                        shared_entries=sys.shared_entries,
-                        entry_map=sys.entry_map)
+    sys, plain = _ring(30, 5, leader=lambda t: 10 * np.sin(t / 2),
+                       followers=[1, 11], leader_delays=0.4)
     x0 = np.random.default_rng(6).uniform(-1, 1, 30)
     T = np.linspace(0, 3, 31)
-    ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
-                      max_breakpoints=10 ** 4).outputs
-    split = wc.simulate(sys, T, 0, x0, rtol=1e-6,
-                        breakpoints="none").outputs
-    over = wc.simulate(plain, T, 0, x0, rtol=1e-6,
-                       breakpoints="none").outputs
-    e_split = np.abs(split - ref).max() / np.abs(ref).max()
-    e_over = np.abs(over - ref).max() / np.abs(ref).max()
-    assert e_split < 2e-6
+    e_split, e_over, scale = _errors(sys, plain, T, x0)
+    # (measured: 6.6e-7 and 3.8e-6 relative)
+    assert e_split / scale < 2e-6
     assert e_split < e_over / 2
     # declared time-invariant, the followers are caught at t0
     sb, cb, _ = sys.state_blocks
@@ -80,26 +83,14 @@ def test_followers_of_a_moving_leader_step_over_their_kinks():
 def test_constant_leaders_keep_the_sub_steps_accurate():
     # x0 = 2 on followers 1 and 11 through delayed links (0.4 s): against
     # landing on every sum of one and two delays at rtol 1e-11
-    net = wc.consensus_network(wc.ring_graph(30),
-                               delays=("uniform", 0.3, 0.7, 5), leader=2.0,
-                               followers=[1, 11], leader_delays=0.4)
-    sys = net.vectorised()
-    plain = DelaySystem(sys.core, sys.delays,
-                        shared_entries=sys.shared_entries,
-                        entry_map=sys.entry_map)
+    sys, plain = _ring(30, 5, leader=2.0, followers=[1, 11],
+                       leader_delays=0.4)
     x0 = np.random.default_rng(6).uniform(-1, 1, 30)
-    T = np.linspace(0, 3, 31)
-    ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
-                      max_breakpoints=10 ** 4).outputs
-    split = wc.simulate(sys, T, 0, x0, rtol=1e-6,
-                        breakpoints="none").outputs
-    over = wc.simulate(plain, T, 0, x0, rtol=1e-6,
-                       breakpoints="none").outputs
+    e_split, e_over, _ = _errors(sys, plain, np.linspace(0, 3, 31), x0)
     # (measured: 1.5e-6 split, 9.9e-6 stepping over; the same ring without
     # the leader: 2.5e-6 and 6.2e-6)
-    e_split = np.abs(split - ref).max()
     assert e_split < 2e-6
-    assert e_split < np.abs(over - ref).max() / 4
+    assert e_split < e_over / 4
 
 
 def test_sub_steps_at_kinks_are_as_accurate_as_landing_on_them():
@@ -108,15 +99,7 @@ def test_sub_steps_at_kinks_are_as_accurate_as_landing_on_them():
     # kinks without sub-steps is ten times less accurate at the same rtol
     sys, plain = _ring()
     x0 = np.random.default_rng(4).uniform(-1, 1, 40)
-    T = np.linspace(0, 3, 31)
-    ref = wc.simulate(plain, T, 0, x0, rtol=1e-11, atol=1e-13,
-                      max_breakpoints=10 ** 4).outputs
-    split = wc.simulate(sys, T, 0, x0, rtol=1e-6,
-                        breakpoints="none").outputs
-    over = wc.simulate(plain, T, 0, x0, rtol=1e-6,
-                       breakpoints="none").outputs
-    e_split = np.abs(split - ref).max()
-    e_over = np.abs(over - ref).max()
+    e_split, e_over, _ = _errors(sys, plain, np.linspace(0, 3, 31), x0)
     assert e_split < 1e-6
     assert e_split < e_over / 4
 
@@ -133,17 +116,11 @@ def test_a_history_that_jumps_at_t0_is_split_at_two_levels():
     def hist(t):
         return np.cos(t) * x0
 
-    ref = wc.simulate(plain, T, 0, x0, history=hist, rtol=1e-11,
-                      atol=1e-13, max_breakpoints=10 ** 4).outputs
-    split = wc.simulate(sys, T, 0, x0, history=hist, rtol=1e-6,
-                        breakpoints="none").outputs
-    over = wc.simulate(plain, T, 0, x0, history=hist, rtol=1e-6,
-                       breakpoints="none").outputs
-    e_split = np.abs(split - ref).max()
+    e_split, e_over, _ = _errors(sys, plain, T, x0, history=hist)
     # (measured: 4.9e-7 split, 4.0e-5 stepping over; 4.7e-6 and 3.5e-5
     # split at the first level without the fresh derivative)
     assert e_split < 1e-6
-    assert e_split < np.abs(over - ref).max() / 20
+    assert e_split < e_over / 20
 
 
 def test_second_level_kinks_are_the_sums_along_two_links():
