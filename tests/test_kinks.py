@@ -169,17 +169,27 @@ def _pair(c=0.0, wt=0.0):
                 state_blocks=([0, 1], [1, 0]))
 
 
-def test_hand_written_blocks_match_the_undeclared_system():
-    kw = _pair()
+def _pair_errors(kw):
+    """Largest state errors at rtol 1e-7, breakpoints off, of the pair `kw`
+    as declared and undeclared, against the undeclared pair at rtol 1e-11
+    (landing on its breakpoints)."""
     with_b = DelaySystem(**kw)
-    kw.pop("state_blocks")
+    kw = {k: v for k, v in kw.items() if k != "state_blocks"}
     without = DelaySystem(**kw)
     T = np.linspace(0, 3, 61)
     ref = wc.simulate(without, T, 0, [1.0, -0.5], rtol=1e-11,
                       atol=1e-13).states
-    got = wc.simulate(with_b, T, 0, [1.0, -0.5], rtol=1e-7,
-                      breakpoints="none").states
-    assert np.abs(got - ref).max() < 2e-7
+    errs = []
+    for s_ in (with_b, without):
+        got = wc.simulate(s_, T, 0, [1.0, -0.5], rtol=1e-7,
+                          breakpoints="none").states
+        errs.append(np.abs(got - ref).max())
+    return errs
+
+
+def test_hand_written_blocks_match_the_undeclared_system():
+    e_got, _ = _pair_errors(_pair())
+    assert e_got < 2e-7
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -195,19 +205,9 @@ def test_wrong_block_declarations_are_caught_at_t0(kw, match):
 def test_a_block_declared_time_dependent_steps_over_its_kinks():
     kw = _pair(wt=1.0)
     kw["state_blocks"] += ([0],)
-    with_b = DelaySystem(**kw)
-    kw.pop("state_blocks")
-    without = DelaySystem(**kw)
-    T = np.linspace(0, 3, 61)
-    ref = wc.simulate(without, T, 0, [1.0, -0.5], rtol=1e-11,
-                      atol=1e-13).states
-    got = wc.simulate(with_b, T, 0, [1.0, -0.5], rtol=1e-7,
-                      breakpoints="none").states
-    over = wc.simulate(without, T, 0, [1.0, -0.5], rtol=1e-7,
-                       breakpoints="none").states
     # block 1 takes sub-steps, but it reads block 0's unsplit kinks: as
     # accurate as stepping over them all (3.5e-7 and 3.6e-7 measured)
-    e_got, e_over = np.abs(got - ref).max(), np.abs(over - ref).max()
+    e_got, e_over = _pair_errors(kw)
     assert e_got < 1e-6 and e_got <= 1.05 * e_over
 
 
