@@ -44,7 +44,7 @@ TIMES = np.linspace(0, T_END, 201)
 
 
 def build(kind, n, seed=0):
-    import wavecontrol.network as wn
+    import wavecontrol.networks.network as wn
     if kind == "ring":
         edges = wn.ring_graph(n)
     else:

@@ -8,3 +8,9 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
+
+# the tests' shared helpers (models.py, sweep_funcs.py) live beside this
+# file; the tests in the subfolders import them by name
+import sys  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))

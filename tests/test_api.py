@@ -9,10 +9,23 @@ import pytest
 
 import wavecontrol as wc
 
-MODULES = [m.name for m in pkgutil.iter_modules(wc.__path__)
-           if not m.name.startswith("_") and m.name not in
-           ("cli", "paper", "testing", "history", "integrator",
-            "kernels", "kinks")]
+#: the subpackages and the modules that define public names; the others
+#: (the paper, the CLI, the test helpers, the integrator's internals) have
+#: none to re-export
+INTERNAL = {"cli", "paper", "testing", "sim.history", "sim.integrator",
+            "sim.kernels", "sim.kinks", "sim.evaluator", "sim.problem"}
+MODULES = [m.name[len("wavecontrol."):] for m in
+           pkgutil.walk_packages(wc.__path__, "wavecontrol.")
+           if not m.name.rsplit(".", 1)[-1].startswith("_")
+           and not m.name.startswith("wavecontrol.paper")
+           and m.name[len("wavecontrol."):] not in INTERNAL]
+
+
+def test_subpackages_are_listed():
+    # the walk sees the subpackages and their modules
+    assert {"core", "sim", "linear", "waves", "networks",
+            "contraction"} <= set(MODULES)
+    assert "linear.frequency" in MODULES
 
 
 @pytest.mark.parametrize("modname", MODULES)

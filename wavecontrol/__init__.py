@@ -2,41 +2,47 @@
 
 Every delayed system is held as a delay-free python-control core plus a list
 of pure delays closing scalar channels around it (see `DelaySystem`).  The
-layers, bottom up: the core (`delaysys`), the numerics (`simulate`, linear
-analysis), the domain (wave channels, networks, contraction) and the user
-side (the paper's reproduction, sweeps, test helpers).
+subpackages are the layers, bottom up; imports point downward only:
+
+- ``core``: `DelaySystem`, `delay`, `interconnect`;
+- ``sim`` and ``linear`` (the numerics): time responses; the LFT form,
+  frequency response, margins, characteristic roots, Pade;
+- ``waves`` and ``networks`` (the domain): wave-variable channels and their
+  energy; delayed networks, structure checks, agreement, the network
+  Lyapunov-Krasovskii function;
+- ``contraction``: contraction rates, coupling conditions and the paper's
+  theorems as certificates;
+- the user side: ``paper`` (the reproduction, ``wavecontrol paper``),
+  ``cli``, ``sweep``, ``testing``.
 """
 
-from .delaysys import DelaySystem, delay, interconnect
-from .simulate import simulate
-from .linear import LinearDelaySystem, delayss, find_operating_point, linearize
-from .frequency import (AllMargins, allmargin, frequency_response,
-                        stability_margins)
-from .roots import (CharacteristicRoots, DelayMargin, StabilityChart,
-                    characteristic_roots, delay_margin, is_stable,
-                    spectral_abscissa, stability_chart)
-from .pade import pade, thiran
-from .waves import (REFLECTING_FORMS, WAVE_FORMS, feedback_wave,
-                    negative_wave, original_wave, scattering_wave, tau_wave)
-from .rest import RestHistory, rest_history
-from .channels import CoupledSystem, WaveChannel, couple, wave_channel
-from .energy import (ChannelEnergy, DifferentialLength, channel_energy,
-                     differential_length)
-from .network import (Leader, Link, Network, chain_graph, consensus_network,
-                      lattice_graph, random_delays, ring_graph)
-from .structure import (StructureCheck, StructureReport, check_bidirectional,
-                        check_connected, check_discrete_weights,
-                        check_leader_gains, check_leader_reachability,
-                        check_node_scaled_gains, check_rings,
-                        check_structure, check_symmetric_gains)
-from .agreement import (Agreement, agreement, agreement_error,
-                        agreement_value, time_to_agreement)
-from .contraction import (ContractionResult, CouplingMetricResult,
-                          TauConditionResult, contraction_rate,
+from .core import DelaySystem, delay, interconnect
+from .sim import RestHistory, rest_history, simulate
+from .linear import (AllMargins, CharacteristicRoots, DelayMargin,
+                     LinearDelaySystem, StabilityChart, allmargin,
+                     characteristic_roots, delay_margin, delayss,
+                     find_operating_point, frequency_response, is_stable,
+                     linearize, pade, spectral_abscissa, stability_chart,
+                     stability_margins, thiran)
+from .waves import (REFLECTING_FORMS, WAVE_FORMS, ChannelEnergy,
+                    CoupledSystem, DifferentialLength, WaveChannel,
+                    channel_energy, couple, differential_length,
+                    feedback_wave, negative_wave, original_wave,
+                    scattering_wave, tau_wave, wave_channel)
+from .networks import (Agreement, Leader, Link, LyapunovKrasovskii, Network,
+                       StructureCheck, StructureReport, agreement,
+                       agreement_error, agreement_value, chain_graph,
+                       check_bidirectional, check_connected,
+                       check_discrete_weights, check_leader_gains,
+                       check_leader_reachability, check_node_scaled_gains,
+                       check_rings, check_structure, check_symmetric_gains,
+                       consensus_network, lattice_graph, network_lyapunov,
+                       random_delays, ring_graph, time_to_agreement)
+from .contraction import (Certificate, Condition, ContractionResult,
+                          CouplingMetricResult, DiffusionPair,
+                          TauConditionResult, certify, contraction_rate,
                           coupling_metric_condition, pd_coupling_gain,
                           tau_form_condition)
-from .certify import Certificate, Condition, DiffusionPair, certify
-from .lyapunov import LyapunovKrasovskii, network_lyapunov
 from .sweep import grid, random_points, sweep
 from . import testing
 

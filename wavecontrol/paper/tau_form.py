@@ -32,7 +32,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 import wavecontrol as wc  # noqa: E402
-from ..channels import couple, wave_channel  # noqa
+from ..waves.channels import couple, wave_channel  # noqa
 
 B1 = B2 = 0.5
 W1 = W2 = np.sqrt(5.0)

@@ -24,8 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 import wavecontrol as wc  # noqa: E402
-from ..channels import couple, wave_channel  # noqa: E402
-from ..energy import channel_energy  # noqa: E402
+from ..waves.channels import couple, wave_channel  # noqa: E402
+from ..waves.energy import channel_energy  # noqa: E402
 
 M, B = 1.0, 2.0            # masses (kg), damping of each device (N s/m)
 KW, BW = 400.0, 2.0        # wall stiffness (N/m) and damping

@@ -26,7 +26,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 import wavecontrol as wc  # noqa: E402
-from ..channels import couple, wave_channel  # noqa: E402
+from ..waves.channels import couple, wave_channel  # noqa: E402
 
 B, W2, T12, T21, KD = 0.5, 5.0, 2.0, 4.0, 1.0
 
@@ -75,9 +75,9 @@ TITLE = ("Two mass-spring-dampers with delayed PD (grows) and D-only "
 
 def run(out, quick=False):
     from . import Claim, Result
-    from ..certify import DiffusionPair, certify
-    from ..contraction import pd_coupling_gain
-    from ..roots import characteristic_roots
+    from ..contraction.certify import DiffusionPair, certify
+    from ..contraction.rates import pd_coupling_gain
+    from ..linear.roots import characteristic_roots
 
     res = Result(NAME)
     tend = 60.0

@@ -1,0 +1,211 @@
+"""Tests for wavecontrol.linear.frequency: exact frequency response and margins."""
+
+import numpy as np
+import pytest
+import control as ct
+from scipy.optimize import brentq
+
+import wavecontrol as wc
+from wavecontrol.linear.lft import LinearDelaySystem, delayss
+from wavecontrol.linear.frequency import (frequency_response, allmargin,
+                                   stability_margins, AllMargins)
+
+
+def loop():
+    """L(s) = e^{-0.5 s} / (s (s + 1))."""
+    return LinearDelaySystem.from_lti(ct.tf([1.], [1., 1., 0.]),
+                                      input_delay=0.5, name="L")
+
+
+def L_exact(w):
+    s = 1j * w
+    return np.exp(-0.5 * s) / (s * (s + 1))
+
+
+# ------------------------------------------------------ frequency response
+
+def test_frequency_response_matches_direct_evaluation():
+    w = np.logspace(-2, 2, 50)
+    fr = frequency_response(loop(), w)
+    assert isinstance(fr, ct.FrequencyResponseData)
+    np.testing.assert_allclose(fr.complex, L_exact(w), rtol=1e-12)
+    np.testing.assert_allclose(fr.magnitude, np.abs(L_exact(w)), rtol=1e-12)
+    # default grid and python-control plotting
+    fr2 = loop().frequency_response()
+    assert fr2.omega.size == 1000
+    import matplotlib
+    matplotlib.use("Agg")
+    cplt = ct.bode_plot(fr2)
+    assert isinstance(cplt, ct.ControlPlot)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")          # contour not through 0
+        ct.nyquist_plot(frequency_response(loop(), np.linspace(0.3, 20,
+                                                               200)))
+
+
+def test_frequency_response_mimo_neutral_against_lft_formula():
+    rng = np.random.default_rng(2)
+    n, m = 3, 2
+    A = -2 * np.eye(n) + 0.5 * rng.standard_normal((n, n))
+    B1, B2 = rng.standard_normal((n, 2)), rng.standard_normal((n, m))
+    C1, C2 = rng.standard_normal((2, n)), rng.standard_normal((m, n))
+    D22 = 0.3 * rng.standard_normal((m, m))
+    tau = np.array([0.4, 1.3])
+    sysd = LinearDelaySystem.from_matrices(A, B1, B2, C1, C2, D22=D22,
+                                           delays=tau)
+    w = np.array([0.05, 0.7, 3.0, 11.0])
+    fr = frequency_response(sysd, w, squeeze=False)
+    for k, wk in enumerate(w):
+        s = 1j * wk
+        R = np.linalg.inv(s * np.eye(n) - A)
+        P12, P21, P22 = C1 @ R @ B2, C2 @ R @ B1, C2 @ R @ B2 + D22
+        G = C1 @ R @ B1 + P12 @ np.linalg.solve(
+            np.diag(np.exp(s * tau)) - P22, P21)
+        np.testing.assert_allclose(fr.complex[:, :, k], G, rtol=1e-11)
+
+
+def test_frequency_response_discrete_and_plain():
+    # x[k+1] = 0.5 x[k] + u[k - 3]  ->  G(z) = z^-3 / (z - 0.5)
+    G = LinearDelaySystem.from_lti(ct.ss([[0.5]], [[1.]], [[1.]], [[0.]],
+                                         dt=0.1), input_delay=3)
+    w = np.linspace(0.1, np.pi / 0.1, 20)
+    z = np.exp(1j * w * 0.1)
+    fr = frequency_response(G, w)
+    np.testing.assert_allclose(fr.complex, z ** -3 / (z - 0.5), rtol=1e-12)
+    assert fr.dt == 0.1
+    # plain python-control systems agree with control.frequency_response
+    P = ct.tf([1., 2.], [1., 3., 5.])
+    np.testing.assert_allclose(frequency_response(P, w).complex,
+                               ct.frequency_response(P, w).complex,
+                               rtol=1e-12)
+    lst = frequency_response([P, loop()], w)
+    assert isinstance(lst, ct.FrequencyResponseList) and len(lst) == 2
+
+
+def test_frequency_response_errors():
+    with pytest.raises(ValueError, match="non-negative"):
+        frequency_response(loop(), [-1.0, 2.0])
+    with pytest.raises(ValueError, match="omega_limits"):
+        frequency_response(loop(), omega_limits=[3.0, 1.0])
+    with pytest.raises(ValueError, match="either omega or"):
+        frequency_response(loop(), [1.0], omega_num=10)
+    with pytest.raises(ValueError, match="omega_num"):
+        frequency_response(loop(), omega_num=1)
+    with pytest.raises(TypeError, match="unexpected keyword"):
+        frequency_response(loop(), Focus=True)
+    frH = frequency_response(loop(), Hz=True)     # decades in Hz
+    f = frH.omega[[0, -1]] / (2 * np.pi)
+    np.testing.assert_allclose(np.log10(f), np.round(np.log10(f)))
+    Gd = LinearDelaySystem.from_lti(ct.ss([[0.5]], [[1.]], [[1.]], [[0.]],
+                                          dt=0.1), input_delay=3)
+    with pytest.raises(ValueError, match="Nyquist"):
+        frequency_response(Gd, [100.0])
+    nl = wc.DelaySystem(ct.nlsys(lambda t, x, u, p: -x ** 3 + u[1],
+                                 lambda t, x, u, p: np.array([x[0], x[0]]),
+                                 inputs=2, outputs=2, states=1), [1.0])
+    with pytest.raises(ValueError, match="operating point"):
+        frequency_response(nl)
+    fr = frequency_response(nl, [1.0], xeq=[0.5])  # linearised at x = 0.5
+    np.testing.assert_allclose(np.ravel(fr.complex), 0.0)  # u does not act
+    with pytest.raises(TypeError, match="state-space model"):
+        frequency_response(ct.frd([1, 2], [1, 2]))
+
+
+# ------------------------------------------------------------ margins
+
+def test_allmargin_against_analytic_margins():
+    m = allmargin(loop())
+    assert isinstance(m, AllMargins)
+    # phase crossovers: atan(w) + 0.5 w = pi/2 + 2 pi k, GM = w sqrt(1+w^2)
+    for k, w in enumerate(m.gm_frequencies):
+        wk = brentq(lambda x: np.arctan(x) + 0.5 * x - np.pi / 2 -
+                    2 * np.pi * k, 1e-6, 100)
+        assert w == pytest.approx(wk, rel=1e-10)
+        assert m.gain_margins[k] == pytest.approx(wk * np.sqrt(1 + wk ** 2),
+                                                  rel=1e-10)
+    assert m.gm_frequencies.size >= 2            # delays: several
+    # gain crossover: w^2 (1 + w^2) = 1
+    wgc = np.sqrt((np.sqrt(5) - 1) / 2)
+    pm = np.pi / 2 - np.arctan(wgc) - 0.5 * wgc
+    np.testing.assert_allclose(m.pm_frequencies, [wgc], rtol=1e-10)
+    np.testing.assert_allclose(m.phase_margins, [np.degrees(pm)], rtol=1e-9)
+    np.testing.assert_allclose(m.delay_margins, [pm / wgc], rtol=1e-9)
+    assert m.delay_margin == pytest.approx(pm / wgc, rel=1e-9)
+    assert m.stable
+    # adding the delay margin to the loop delay makes it marginal
+    Lm = LinearDelaySystem.from_lti(ct.tf([1.], [1., 1., 0.]),
+                                    input_delay=0.5 + 1.01 * pm / wgc)
+    assert not allmargin(Lm).stable
+    assert "AllMargins" in repr(m) and "delay_margins" in repr(m)
+    import matplotlib
+    matplotlib.use("Agg")
+    assert isinstance(m.plot(), ct.ControlPlot)
+
+
+def test_stability_margins_tuple_and_several_gain_crossovers():
+    gm, pm, sm, wpc, wgc, wms = stability_margins(loop())
+    m = allmargin(loop())
+    assert gm == pytest.approx(m.gain_margins[0])
+    assert pm == pytest.approx(m.phase_margins[0])
+    assert wpc == pytest.approx(m.gm_frequencies[0])
+    assert wgc == pytest.approx(m.pm_frequencies[0])
+    w = np.linspace(0.01, 20, 200001)
+    d = np.abs(1 + L_exact(w))
+    assert sm == pytest.approx(d.min(), rel=1e-6)
+    assert wms == pytest.approx(w[np.argmin(d)], rel=1e-3)
+    # a resonant loop with three gain crossovers: the delay margin is the
+    # minimum over them
+    G = ct.tf([1.5], [1., 0.]) * ct.tf([100.], [1., 0.4, 100.])
+    Lr = LinearDelaySystem.from_lti(G, input_delay=0.01)
+    mr = allmargin(Lr)
+    assert mr.pm_frequencies.size >= 3
+    dms = []
+    for wc_ in mr.pm_frequencies:
+        v = np.exp(-0.01j * wc_) * G(1j * wc_)
+        assert abs(v) == pytest.approx(1.0, rel=1e-9)
+        dms.append(np.remainder(np.angle(v) + np.pi, 2 * np.pi) / wc_)
+    np.testing.assert_allclose(mr.delay_margins, dms, rtol=1e-9)
+    assert mr.delay_margin == pytest.approx(min(dms), rel=1e-9)
+    out = stability_margins(loop(), returnall=True)
+    assert len(out) == 6 and np.size(out[0]) == m.gain_margins.size
+
+
+def test_plain_lti_margins_agree_with_python_control():
+    P = ct.tf([10.], [1., 3., 3., 1.])
+    ours = stability_margins(P)
+    ref = ct.stability_margins(P)
+    np.testing.assert_allclose(ours, ref, rtol=1e-6)
+
+
+def test_discrete_margins_in_samples():
+    # L(z) = k z^-2 / (z - 1): integrator with two samples of delay
+    k, dt = 0.3, 0.05
+    L = LinearDelaySystem.from_lti(ct.ss([[1.]], [[1.]], [[k]], [[0.]],
+                                         dt=dt), input_delay=2)
+    m = allmargin(L)
+    wgc = m.pm_frequencies[0]
+    z = np.exp(1j * wgc * dt)
+    v = k * z ** -2 / (z - 1)
+    assert abs(v) == pytest.approx(1, rel=1e-9)
+    pm = np.remainder(np.angle(v) + np.pi, 2 * np.pi)
+    assert m.delay_margins[0] == pytest.approx(pm / (wgc * dt), rel=1e-9)
+    # closed loop z^3 - z^2 + k = 0
+    r = np.roots([1, -1, 0, k])
+    assert m.stable == bool(np.abs(r).max() < 1)
+
+
+def test_margin_errors():
+    mimo = LinearDelaySystem.from_matrices(
+        -np.eye(2), np.eye(2), np.ones((2, 1)), np.eye(2), np.ones((1, 2)),
+        delays=[1.0])
+    with pytest.raises(ValueError, match="SISO"):
+        allmargin(mimo)
+    with pytest.raises(ValueError, match="SISO"):
+        stability_margins(mimo)
+    with pytest.raises(TypeError, match="unexpected keyword"):
+        allmargin(loop(), Focus=[1, 2])
+    with pytest.raises(ValueError, match="omega_limits"):
+        allmargin(loop(), omega_limits=[-1, 2])
+    with pytest.raises(TypeError, match="unexpected keyword"):
+        stability_margins(loop(), epsw=0.1)

@@ -1,0 +1,498 @@
+"""ChannelHistory: piecewise quartics read vectorised, three ways alike."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from wavecontrol.sim import kernels
+from wavecontrol.sim.history import ChannelHistory
+
+
+def _filled(nd=300, npieces=60, seed=0):
+    rng = np.random.default_rng(seed)
+    h = ChannelHistory(nd, 4, capacity=8, keep=np.inf)
+    edges = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.1,
+                                                          npieces))])
+    for j in range(npieces):
+        h.append(edges[j], edges[j + 1], rng.standard_normal((nd, 5)))
+    return h, edges, rng
+
+
+def _direct(h, edges, s, k):
+    """Evaluate channel k at time s from the stored pieces, by hand."""
+    j = min(max(np.searchsorted(edges, s, side="right") - 1, 0),
+            len(edges) - 2)
+    th = np.clip((s - edges[j]) / (edges[j + 1] - edges[j]), 0, 1)
+    return np.polyval(h._coef[j, k][::-1], th)
+
+
+def test_lookup_matches_direct_evaluation():
+    h, edges, rng = _filled()
+    s = rng.uniform(0, edges[-1], (7, h.nchannels))
+    v = h(s)
+    for r in range(7):
+        for k in range(0, h.nchannels, 37):
+            assert v[r, k] == pytest.approx(_direct(h, edges, s[r, k], k),
+                                            rel=1e-12, abs=1e-12)
+
+
+def test_cursor_and_sorted_reads_agree_with_binary_search():
+    h, edges, rng = _filled()
+    nd = h.nchannels
+    tau = rng.uniform(0.05, 1.0, nd)
+    t, hstep = 2.5, 0.08
+    c = np.array([0.2, 0.3, 0.8, 8 / 9, 1.0])
+    s = (t + c[:, None] * hstep) - tau
+    start = h.cursor(t - tau)
+    ref = h(s)
+    np.testing.assert_allclose(h(s, s, start=start), ref, rtol=0, atol=0)
+    np.testing.assert_allclose(h.read_sorted(s, s, start), ref, rtol=1e-14,
+                               atol=1e-14)
+    # a channel subset through the general path
+    k = np.arange(0, nd, 5)
+    np.testing.assert_allclose(h(s[:, k], s[:, k], start=start[k], chans=k),
+                               ref[:, k], rtol=0, atol=0)
+
+
+def test_side_of_a_breakpoint_is_chosen_by_the_index_time():
+    h = ChannelHistory(1, 4)
+    h.append(0.0, 1.0, np.array([[1.0, 0, 0, 0, 0]]))     # 1 on [0, 1]
+    h.append(1.0, 2.0, np.array([[5.0, 0, 0, 0, 0]]))     # 5 on [1, 2]
+    s = np.array([[1.0]])
+    assert h(s, s - 1e-9)[0, 0] == 1.0
+    assert h(s, s + 1e-9)[0, 0] == 5.0
+
+
+def test_old_pieces_are_dropped_but_the_window_is_kept():
+    h = ChannelHistory(2, 4, capacity=4, keep=0.35)
+    for j in range(40):
+        h.append(0.1 * j, 0.1 * (j + 1), np.full((2, 5), float(j)) *
+                 np.array([1, 0, 0, 0, 0]))
+    assert h.npieces < 40                     # pruned
+    s = np.full((1, 2), 3.7)                  # inside the kept window
+    np.testing.assert_allclose(h(s), [[37.0, 37.0]])
+    with pytest.raises(RuntimeError, match="contiguous"):
+        h.append(5.0, 6.0, np.zeros((2, 5)))
+
+
+needs_jit = pytest.mark.skipif(not kernels.available(),
+                               reason="compiled reads not built")
+
+
+@pytest.fixture(params=["numpy", "compiled"])
+def reads(request, monkeypatch):
+    """Histories made in the test read in numpy, or compiled (skipped if
+    the extension is not built)."""
+    if request.param == "numpy":
+        monkeypatch.setattr(kernels, "MIN_CHANNELS", 10 ** 9)
+    elif not kernels.available():
+        pytest.skip("compiled reads not built")
+    return request.param
+
+
+@needs_jit
+@pytest.mark.parametrize("rows", ["stages", "unsorted", "one", "outside"])
+def test_compiled_reads_are_bit_identical_to_numpy(rows):
+    h, edges, rng = _filled(nd=500, npieces=80, seed=3)
+    nd = h.nchannels
+    tau = rng.uniform(0.05, 1.0, nd)
+    t, hstep = 2.5, 0.08
+    c = {"stages": np.array([0.2, 0.3, 0.8, 8 / 9, 1.0]),
+         "unsorted": np.array([0.2, 0.3, 0.8, 8 / 9, 1.0, 0.25, 0.5,
+                               0.75, 0.625]),
+         "one": np.array([0.0]),
+         # past the last piece and before the first: clipped like numpy
+         "outside": np.array([0.0, 40.0])}[rows]
+    rows_t = t + c * hstep
+    if rows == "outside":
+        rows_t = np.array([-3.0, edges[-1] + 2.0])
+        tau = np.zeros(nd)
+    shifts = (0.5 - c) * 1e-9 * hstep
+    start = np.zeros(nd, dtype=np.int64) if rows == "outside" else \
+        h.cursor(t - tau)
+    s = rows_t[:, None] - tau
+    ref = h(s, s + shifts[:, None], start=start.copy())
+    out = np.empty_like(ref)
+    kernels.read_rows(h._tb, h._n, h._coef, h._chan, tau, rows_t, shifts,
+                      start, out, h._sub())
+    np.testing.assert_array_equal(out, ref)
+    # and the cursor walk
+    cur = h.cursor(t - 0.4 - tau)
+    want = h.advance(cur, t - tau)
+    kernels.advance(h._tb, h._n, cur, t, tau)
+    np.testing.assert_array_equal(cur, want)
+
+
+@needs_jit
+@pytest.mark.parametrize("n", [3, 300])
+def test_simulations_are_the_same_with_compiled_and_numpy_reads(
+        monkeypatch, n):
+    # a ring of n nodes: 2n channels (n = 3: no cursors in numpy), with
+    # kink sub-steps (delays 0.3-0.7 s inside [0, 2])
+    import wavecontrol as wc
+    net = wc.consensus_network(wc.ring_graph(n),
+                               delays=("uniform", 0.3, 0.7, 4))
+    x0 = np.random.default_rng(2).uniform(-1, 1, n)
+    T = np.linspace(0, 2, 21)
+    assert ChannelHistory(2 * n, 4).compiled
+    fast = net.simulate(T, x0, path="vectorised").outputs
+    monkeypatch.setattr(kernels, "MIN_CHANNELS", 10 ** 9)
+    assert not ChannelHistory(2 * n, 4).compiled
+    slow = net.simulate(T, x0, path="vectorised").outputs
+    np.testing.assert_array_equal(fast, slow)
+
+
+def test_outputs_read_after_old_pieces_are_dropped(monkeypatch):
+    # y = x(t - 1) read at the output times after the step's append has
+    # dropped old pieces (80 s forced at 3 rad/s: over 200 dropped).  Two
+    # bugs did show here: pieces were dropped behind the step's end, not
+    # its start, so an output inside the step could find its piece gone
+    # (0.015 off at one sample); and the step-end cursors left by the stage
+    # read were not shifted like the others (stale, caught by the C read)
+    import control as ct
+    import wavecontrol as wc
+    core = ct.nlsys(lambda t, x, u, p: -u[0:1] + np.sin(3 * t),
+                    lambda t, x, u, p: np.array([u[0], x[0]]),
+                    inputs=["w"], outputs=["y", "z"], states=1)
+    sys = wc.DelaySystem(core, [1.0])
+    T = np.linspace(0, 80, 801)
+    dropped = [0]
+    make_room = ChannelHistory._make_room
+
+    def spy(self, t_now):
+        make_room(self, t_now)
+        dropped[0] = max(dropped[0], self.shifted)
+
+    monkeypatch.setattr(ChannelHistory, "_make_room", spy)
+    runs = []
+    for compiled in ([True, False] if kernels.available() else [False]):
+        if not compiled:
+            monkeypatch.setattr(kernels, "MIN_CHANNELS", 10 ** 9)
+        r = wc.simulate(sys, T, 0, [1.0])
+        assert r.success and dropped[0] > 200
+        # y(t) = x(t - 1), x on the grid 10 samples earlier
+        np.testing.assert_allclose(r.outputs[0, 10:], r.states[0, :-10],
+                                   rtol=0, atol=1e-6)
+        runs.append(r.outputs)
+    np.testing.assert_array_equal(runs[0], runs[-1])
+
+
+def test_shared_rows_read_like_duplicated_channels(reads):
+    nd = 40
+    rng = np.random.default_rng(5)
+    shared = np.arange(nd) - (np.arange(nd) % 3)       # triples share a row
+    full = ChannelHistory(nd, 4, capacity=4)
+    rows = ChannelHistory(nd, 4, capacity=4, shared=shared)
+    assert rows.compiled == full.compiled == (reads == "compiled")
+    assert rows.nrows == len(range(0, nd, 3))
+    edges = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.1, 30))])
+    for j in range(30):
+        c = rng.standard_normal((nd, 5))[shared]         # consistent pieces
+        full.append(edges[j], edges[j + 1], c)
+        rows.append(edges[j], edges[j + 1], c if j % 2 else
+                    c[rows.representatives])
+    tau = rng.uniform(0.05, 1.0, nd)
+    t, hstep = 2.0, 0.05
+    c = np.array([0.2, 0.3, 0.8, 8 / 9, 1.0])
+    rows_t, shifts = t + c * hstep, (0.5 - c) * 1e-9 * hstep
+    got = rows.read_rows(rows_t, shifts, tau, rows.cursor(t - tau))
+    want = full.read_rows(rows_t, shifts, tau, full.cursor(t - tau))
+    np.testing.assert_array_equal(got, want)
+    s = rng.uniform(0, edges[-1], (3, nd))
+    np.testing.assert_array_equal(rows(s), full(s))
+    bad = rng.standard_normal((nd, 5))
+    with pytest.raises(ValueError, match="shares its entry"):
+        rows.append(edges[-1], edges[-1] + 0.1, bad)
+
+
+def test_compiled_reads_can_be_switched_off():
+    import os
+    import subprocess
+    import sys
+    env = dict(os.environ, WAVECONTROL_NO_COMPILED="1")
+    out = subprocess.run(
+        [sys.executable, "-c", "from wavecontrol.sim import kernels, history; "
+         "print(kernels.available(), "
+         "history.ChannelHistory(5000, 4).compiled)"],
+        capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.split() == ["False", "False"]
+
+
+def test_shared_rows_with_no_channels():
+    h = ChannelHistory(0, 4, shared=np.zeros(0, dtype=int))
+    assert h.nrows == 0 and h.unshared(np.zeros(0)) is None
+
+
+@needs_jit
+def test_threaded_reads_equal_one_thread(monkeypatch):
+    h, edges, rng = _filled(nd=3000, npieces=40, seed=7)
+    tau = rng.uniform(0.05, 1.0, h.nchannels)
+    t, hstep = 2.0, 0.05
+    c = np.array([0.2, 0.3, 0.8, 8 / 9, 1.0])
+    args = (h._tb, h._n, h._coef, h._chan, tau, t + c * hstep,
+            (0.5 - c) * 1e-9 * hstep, h.cursor(t - tau))
+    monkeypatch.setattr(kernels, "MIN_CHANNELS_THREADED", 100)
+    outs = []
+    for nt in ("1", "3"):
+        monkeypatch.setenv("WAVECONTROL_THREADS", nt)
+        out = np.empty((5, h.nchannels))
+        kernels.read_rows(*args, out, h._sub())
+        outs.append(out)
+    np.testing.assert_array_equal(outs[0], outs[1])
+    monkeypatch.setenv("WAVECONTROL_THREADS", "two")
+    with pytest.raises(ValueError, match="WAVECONTROL_THREADS"):
+        kernels.read_rows(*args, np.empty((5, h.nchannels)), h._sub())
+
+
+def test_sub_pieces_replace_their_rows_piece_in_every_read(reads):
+    # rows 3 and 7 split the piece [1, 2] at 1.25 / (1.5, 1.6): reads there
+    # must follow the sub-pieces' own polynomials (checked by hand), the
+    # other rows their piece; and pruning old pieces keeps them
+    nd = 40
+    rng = np.random.default_rng(11)
+    h = ChannelHistory(nd, 4, capacity=4, keep=2.5)
+    assert h.compiled == (reads == "compiled")
+    whole = rng.standard_normal((nd, 5))
+    before = rng.standard_normal((nd, 5))
+    h.append(0.0, 1.0, before)
+    subs = [(3, 1.0, 1.25), (3, 1.25, 2.0), (7, 1.0, 1.5), (7, 1.5, 1.6),
+            (7, 1.6, 2.0)]
+    sc = rng.standard_normal((len(subs), 5))
+    h.append(1.0, 2.0, whole, sub=(
+        [r for r, _, _ in subs], [a for _, a, _ in subs],
+        [b for _, _, b in subs], sc))
+    assert h.nsub == 5
+
+    def want(k, s):
+        for e, (r, a, b) in enumerate(subs):
+            if r == k and a <= s <= b:
+                return np.polyval(sc[e][::-1], (s - a) / (b - a))
+        return np.polyval((whole if s >= 1 else before)[k][::-1], s % 1.0)
+
+    t = np.array([1.1, 1.3, 1.55, 1.62, 1.9])       # stage-like rows
+    shifts = np.zeros(t.size)
+    for rnd in range(2):
+        tau = np.zeros(nd)
+        if rnd == 0:
+            tau[::2] = 0.15           # even channels straddle two pieces
+        got_rows = h.read_rows(t, shifts, tau, h.cursor(t[0] - tau))
+        got_call = h(t[:, None] - tau)
+        for k in (0, 3, 6, 7, nd - 1):
+            ref = [want(k, s) for s in t - tau[k]]
+            np.testing.assert_allclose(got_rows[:, k], ref, rtol=1e-13,
+                                       atol=1e-13)
+            np.testing.assert_allclose(got_call[:, k], ref, rtol=1e-13,
+                                       atol=1e-13)
+        np.testing.assert_array_equal(got_rows, got_call)
+        # per-channel times for a subset of channels (sub-steps' reads)
+        chans = np.arange(1, nd, 2)
+        S = t[:, None] + rng.uniform(-0.05, 0.05, chans.size)
+        got_at = h.read_at(S, S, chans, h.cursor(S[0]))
+        np.testing.assert_array_equal(got_at, h(S, chans=chans))
+        for j in (1, 3, 7 // 2):
+            np.testing.assert_allclose(
+                got_at[:, j], [want(chans[j], v) for v in S[:, j]],
+                rtol=1e-13, atol=1e-13)
+        if rnd == 0:
+            # fill the store: the first piece goes, the split one stays
+            for j in range(2, 5):
+                h.append(float(j), j + 1.0, rng.standard_normal((nd, 5)))
+            assert h.shifted == 1 and h.nsub == 5 and h.t_start == 1.0
+
+
+@needs_jit
+def test_compiled_read_of_no_rows():
+    h, edges, rng = _filled(nd=50, npieces=5, seed=3)
+    assert h.compiled
+    tau = rng.uniform(0.0, 0.1, h.nchannels)
+    got = h.read_rows(np.empty(0), np.empty(0), tau, h.cursor(0.2 - tau))
+    assert got.shape == (0, h.nchannels)
+
+
+def test_the_compiled_reads_are_built_where_a_c_compiler_is():
+    import shutil
+    import sysconfig
+    cc = (sysconfig.get_config_var("CC") or "cc").split()[0]
+    if shutil.which(cc) is None:
+        pytest.skip(f"no C compiler ({cc}): the extension is optional")
+    import wavecontrol
+    try:
+        import wavecontrol.sim._reads            # noqa: F401  (built at install)
+    except ImportError:
+        pytest.fail(
+            f"wavecontrol was imported from {wavecontrol.__path__[0]}, "
+            f"which has no compiled reads: run the tests against the "
+            f"installed package (`pytest`, not `python -m pytest`, which "
+            f"puts a checkout's source tree first), or install the checkout "
+            f"in place (`pip install -e .`)")
+
+
+@needs_jit
+def test_compiled_reads_reject_bad_arrays():
+    h, edges, rng = _filled(nd=50, npieces=5, seed=2)
+    nd = h.nchannels
+    tau = rng.uniform(0.0, 0.1, nd)
+    rows_t, shifts = np.array([0.3, 0.35]), np.zeros(2)
+
+    def read(**kw):
+        a = dict(tb=h._tb, n=h._n, coef=h._coef, rows=h._chan, tau=tau,
+                 rows_t=rows_t, shifts=shifts, cur=h.cursor(0.3 - tau),
+                 out=np.empty((2, nd)))
+        a.update(kw)
+        kernels.read_rows(*a.values(), h._sub())
+
+    read()
+    with pytest.raises(TypeError, match="rows must be a 1-d array of int64"):
+        read(rows=h._chan.astype(np.int32))
+    with pytest.raises(TypeError, match="out must be a C-contiguous "
+                                        "writable"):
+        read(out=np.empty((nd, 2)).T)
+    with pytest.raises(ValueError, match="tau, cur, nxt and the columns"):
+        read(tau=tau[:-1])
+    with pytest.raises(ValueError, match="one entry per row of out"):
+        read(rows_t=np.array([0.3]), shifts=np.zeros(1))
+    with pytest.raises(ValueError, match="shorter than n pieces"):
+        read(n=h._n + 50)
+    bad = h.cursor(0.3 - tau)
+    bad[7] = h._n
+    with pytest.raises(ValueError, match="cursor or sub-piece index lies "
+                                         "outside the history"):
+        read(cur=bad)
+    badrows = h._chan.copy()
+    badrows[3] = h.nrows
+    with pytest.raises(ValueError, match="row, cursor"):
+        read(rows=badrows)
+    # a sub-piece index past the sub-pieces
+    sptr, sfirst, skey, sta, stb, scoef = h._sub()
+    sptr = np.arange(sptr.size, dtype=np.int64)         # one per piece
+    sfirst = np.full((h._n, h.nrows), 99, dtype=np.int64)
+    one = (sptr, sfirst, np.zeros(h._n, dtype=np.int64), np.zeros(h._n),
+           np.ones(h._n), np.zeros((h._n, 5)))
+    with pytest.raises(ValueError, match="sub-piece index"):
+        kernels.read_rows(h._tb, h._n, h._coef, h._chan, tau,
+                          rows_t[::-1].copy(),
+                          shifts, h.cursor(0.3 - tau), np.empty((2, nd)),
+                          one)
+    with pytest.raises(ValueError, match="cursor lies outside the history"):
+        kernels.advance(h._tb, h._n, bad, 0.3, tau)
+    with pytest.raises(TypeError, match="advance: cur must be a 1-d array "
+                                        "of int64"):
+        kernels.advance(h._tb, h._n, bad.astype(np.int32), 0.3, tau)
+    with pytest.raises(TypeError, match="n must be a whole number"):
+        kernels.advance(h._tb, 2.5, bad, 0.3, tau)
+    with pytest.raises(TypeError, match="20 or 22 arguments expected"):
+        kernels._state["read"](h._tb)
+    # the chunked form (threads sharing a counter)
+    a = (h._tb, h._n, h._coef, h._chan, tau, rows_t, shifts, None, None,
+         h.cursor(0.3 - tau), np.empty(nd, dtype=np.int64),
+         np.empty((2, nd)), 0, nd, *h._sub())
+    with pytest.raises(ValueError, match="chunk must be >= 1"):
+        kernels._state["read"](*a, np.zeros(1, dtype=np.int64), 0)
+    ro = np.zeros(1, dtype=np.int64)
+    ro.setflags(write=False)
+    with pytest.raises(TypeError, match="counter must be a C-contiguous "
+                                        "writable"):
+        kernels._state["read"](*a, ro, 7)
+    # one caller taking every chunk of 7 reads what the plain form reads
+    counter = np.zeros(1, dtype=np.int64)
+    kernels._state["read"](*a, counter, 7)
+    plain = np.empty((2, nd))
+    kernels._state["read"](*a[:11], plain, *a[12:])
+    np.testing.assert_array_equal(a[11], plain)
+    assert counter[0] >= nd
+
+
+def test_a_missing_extension_warns_once_for_large_histories(monkeypatch):
+    import subprocess
+    import sys
+    import warnings
+    # in a fresh process with the extension made unimportable
+    code = ("import sys, warnings; sys.modules['wavecontrol.sim._reads'] = None; "
+            "from wavecontrol.sim import kernels, history; "
+            "warnings.simplefilter('always'); "
+            "with_ws = []\n"
+            "for nd in (100, 3000, 3000):\n"
+            "    with warnings.catch_warnings(record=True) as ws:\n"
+            "        h = history.ChannelHistory(nd, 4)\n"
+            "    with_ws.append(len(ws))\n"
+            "print(kernels.available(), h.compiled, with_ws, "
+            "ws and str(ws[0].message) or '')")
+    import os
+    env = {k: v for k, v in os.environ.items()
+           if k != "WAVECONTROL_NO_COMPILED"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                         text=True, check=True, env=env).stdout
+    # one warning: for the large history only, and only the first time
+    assert out.startswith("False False [0, 1, 0]"), out
+    # switched off on purpose: no warning
+    monkeypatch.setitem(kernels._state, "loaded", True)
+    monkeypatch.setitem(kernels._state, "read", None)
+    monkeypatch.setitem(kernels._state, "why", None)
+    monkeypatch.setitem(kernels._state, "warned", False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert not ChannelHistory(5000, 4).compiled
+    # missing: the message names the cause and the fix
+    monkeypatch.setitem(kernels._state, "why", "no module named _reads")
+    with pytest.warns(kernels.CompiledReadsMissing,
+                      match=r"missing \(no module named _reads\).*5000 "
+                            r"channels.*C compiler.*WAVECONTROL_NO_COMPILED"):
+        ChannelHistory(5000, 4)
+
+
+@needs_jit
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(1, 40), st.integers(1, 12), st.integers(1, 7),
+       st.booleans(), st.integers(0, 2 ** 32 - 1))
+def test_compiled_reads_equal_numpy_on_random_histories(nd, npieces, m,
+                                                        ordered, seed):
+    # random pieces (some with sub-pieces on random rows), delays, stage
+    # rows in or out of order, per-channel times: the C loop and the numpy
+    # reads agree bit for bit, and so do their cursors
+    rng = np.random.default_rng(seed)
+    h = ChannelHistory(nd, 4, capacity=4, keep=np.inf)
+    edges = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.3,
+                                                          npieces))])
+    for j in range(npieces):
+        t0, t1 = edges[j], edges[j + 1]
+        sub = None
+        split = np.flatnonzero(rng.random(nd) < 0.3)
+        if rng.random() < 0.5 and split.size:
+            rows, ta, tb = [], [], []
+            for q in split:
+                cuts = np.sort(rng.uniform(t0, t1, rng.integers(1, 4)))
+                pts = np.concatenate([[t0], cuts, [t1]])
+                rows += [q] * (pts.size - 1)
+                ta += list(pts[:-1])
+                tb += list(pts[1:])
+            sub = (rows, ta, tb, rng.standard_normal((len(rows), 5)))
+        h.append(t0, t1, rng.standard_normal((nd, 5)), sub=sub)
+    assert h.compiled
+    tau = rng.uniform(0.0, edges[-1], nd)
+    tau[rng.random(nd) < 0.2] = 0.0
+    t = rng.uniform(0.0, edges[-1] * 1.1)
+    hstep = rng.uniform(0.001, 0.5)
+    c = np.sort(rng.random(m)) if ordered else rng.random(m)
+    rows_t = t + c * hstep
+    shifts = (0.5 - c) * 1e-9 * hstep
+    start = h.cursor(rows_t.min() - tau + shifts.min() - 1e-12)
+    s = rows_t[:, None] - tau
+    want = h(s, s + shifts[:, None], start=start.copy())
+    got = np.empty_like(want)
+    nxt = np.empty(nd, dtype=np.int64)
+    kernels.read_rows(h._tb, h._n, h._coef, h._chan, tau, rows_t, shifts,
+                      start.copy(), got, h._sub(), nxt=nxt)
+    np.testing.assert_array_equal(got, want)
+    if ordered:
+        # the cursors left: each channel's piece of the last row
+        np.testing.assert_array_equal(
+            nxt, h.advance(start.copy(), rows_t[-1] - tau + shifts[-1]))
+    # per-channel times for a subset of the channels
+    chans = np.flatnonzero(rng.random(nd) < 0.6)
+    if chans.size:
+        S = rng.uniform(-0.1, edges[-1] + 0.1, (m, chans.size))
+        cur = h.cursor(S.min(axis=0))
+        np.testing.assert_array_equal(h.read_at(S, S, chans, cur),
+                                      h(S, S, chans=chans))

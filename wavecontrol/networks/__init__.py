@@ -1,0 +1,26 @@
+"""Delayed networks: graphs and link specifications, `Network` with its
+two build paths (block diagram, vectorised core), structure checks,
+agreement measures and the network Lyapunov-Krasovskii function."""
+
+from .network import (Leader, Link, Network, chain_graph, consensus_network,
+                      lattice_graph, random_delays, ring_graph)
+from .structure import (StructureCheck, StructureReport, check_bidirectional,
+                        check_connected, check_discrete_weights,
+                        check_leader_gains, check_leader_reachability,
+                        check_node_scaled_gains, check_rings,
+                        check_structure, check_symmetric_gains)
+from .agreement import (Agreement, agreement, agreement_error,
+                        agreement_value, time_to_agreement)
+from .lyapunov import LyapunovKrasovskii, network_lyapunov
+
+__all__ = [
+    "Network", "Leader", "Link", "consensus_network", "random_delays",
+    "chain_graph", "ring_graph", "lattice_graph",
+    "StructureCheck", "StructureReport", "check_connected",
+    "check_bidirectional", "check_symmetric_gains", "check_rings",
+    "check_node_scaled_gains", "check_leader_reachability",
+    "check_leader_gains", "check_discrete_weights", "check_structure",
+    "Agreement", "agreement", "agreement_error", "time_to_agreement",
+    "agreement_value",
+    "LyapunovKrasovskii", "network_lyapunov",
+]

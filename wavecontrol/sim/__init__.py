@@ -1,0 +1,10 @@
+"""Time responses: `simulate`, its Runge-Kutta integrator (`integrator`),
+the dense delay-line history and its compiled reads (`history`,
+`kernels`, `_reads.c`), the kink sub-steps (`kinks`), the fast core
+evaluator (`evaluator`), the simulation's arguments (`problem`) and
+consistent line contents for reflecting channels (`rest`)."""
+
+from .simulate import simulate
+from .rest import RestHistory, rest_history
+
+__all__ = ["simulate", "RestHistory", "rest_history"]

@@ -1,0 +1,445 @@
+/* Compiled channel-history reads of wavecontrol (see kernels.py).
+ *
+ * read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0, k1,
+ *      sptr, sfirst, skey, sta, stb, scoef[, counter, chunk])
+ * advance(tb, n, cur, t_now, tau)
+ *
+ * The arithmetic and its order are those of ChannelHistory's numpy reads
+ * (local time (s - a) / (b - a) clipped to [0, 1], then Horner from the
+ * highest coefficient), so that the results are bit-identical; the
+ * extension is built with floating-point contraction off for that reason.
+ * The loops run without the GIL, so that callers may share the channels of
+ * one read between threads (disjoint ranges k0 <= k < k1).
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <stdint.h>
+#include <string.h>
+#if defined(_MSC_VER)
+#include <intrin.h>
+#endif
+
+#define NB 16                       /* buffers of read() */
+
+typedef struct {
+    Py_buffer v[NB];
+    int n;
+    const char *fn;                 /* the function, for error messages */
+} bufs;
+
+static void release(bufs *b)
+{
+    for (int j = 0; j < b->n; j++)
+        PyBuffer_Release(&b->v[j]);
+    b->n = 0;
+}
+
+/* a C-contiguous buffer of 8-byte items ('d': float64; else int64), of
+ * `ndim` dimensions, writable if asked */
+static int take(bufs *b, PyObject *obj, const char *name, char kind,
+                int ndim, int writable)
+{
+    Py_buffer *v = &b->v[b->n];
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT |
+                (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, v, flags) < 0) {
+        PyErr_Format(PyExc_TypeError,
+                     "%s: %s must be a C-contiguous%s array", b->fn, name,
+                     writable ? " writable" : "");
+        return -1;
+    }
+    b->n++;
+    const char *f = v->format ? v->format : "B";
+    if (f[0] == '<' || f[0] == '=' || f[0] == '@')
+        f++;
+    int ok = v->itemsize == 8 && f[1] == '\0' &&
+             (kind == 'd' ? f[0] == 'd' : (f[0] == 'l' || f[0] == 'q'));
+    if (!ok || v->ndim != ndim) {
+        PyErr_Format(PyExc_TypeError,
+                     "%s: %s must be a %d-d array of %s", b->fn, name, ndim,
+                     kind == 'd' ? "float64" : "int64");
+        return -1;
+    }
+    return 0;
+}
+
+/* a whole number (int, numpy integer) into *v; -1 with TypeError if not */
+static int as_index(PyObject *obj, const char *name, Py_ssize_t *v)
+{
+    *v = PyNumber_AsSsize_t(obj, PyExc_OverflowError);
+    if (*v == -1 && PyErr_Occurred()) {
+        PyErr_Format(PyExc_TypeError, "%s must be a whole number", name);
+        return -1;
+    }
+    return 0;
+}
+
+/* *p += d atomically; the value before */
+static int64_t fetch_add(int64_t *p, int64_t d)
+{
+#if defined(_MSC_VER)
+    return _InterlockedExchangeAdd64((volatile __int64 *)p, d);
+#else
+    return __atomic_fetch_add(p, d, __ATOMIC_RELAXED);
+#endif
+}
+
+static double value(double s, double a, double b, const double *c)
+{
+    double th = s - a;
+    th /= b - a;
+    if (th < 0.0)
+        th = 0.0;
+    else if (th > 1.0)
+        th = 1.0;
+    double v = th * c[4];
+    v += c[3];
+    v *= th;
+    v += c[2];
+    v *= th;
+    v += c[1];
+    v *= th;
+    v += c[0];
+    return v;
+}
+
+typedef struct {
+    const double *tb, *coef, *tau, *rows_t, *shifts, *S, *SI;
+    const double *sta, *stb, *scoef;
+    const int64_t *rows, *cur, *sptr, *sfirst, *skey;
+    int64_t *nxt;
+    double *out;
+    Py_ssize_t n, m, nrows, ldo, lds, ns, k0, k1;
+} args;
+
+/* 0, or -1 if a cursor, row or sub-piece index lies outside the history
+ * (nothing is read past that channel) */
+static int loop(const args *A)
+{
+    const double *tb = A->tb, *coef = A->coef;
+    const Py_ssize_t n = A->n, m = A->m, nrows = A->nrows, ns = A->ns;
+    int ordered = A->S == NULL && m > 0;
+    if (ordered)
+        for (Py_ssize_t r = 0; r + 1 < m; r++)
+            if (A->rows_t[r + 1] + A->shifts[r + 1] <=
+                A->rows_t[r] + A->shifts[r])
+                ordered = 0;
+    for (Py_ssize_t k = A->k0; k < A->k1; k++) {
+        const int64_t q = A->rows[k];
+        const int64_t p0 = A->cur[k];
+        if (q < 0 || q >= nrows || p0 < 0 || p0 >= n)
+            return -1;
+        int64_t p = p0;
+        const double tk = A->tau[k];
+        double *o = A->out + k;
+        if (ordered) {
+            double s = A->rows_t[0] - tk;
+            double si = s + A->shifts[0];
+            while (p < n - 1 && tb[p + 1] <= si)
+                p++;
+            const double b = tb[p + 1];
+            s = A->rows_t[m - 1] - tk;
+            si = s + A->shifts[m - 1];
+            if ((p == n - 1 || si < b) && A->sptr[p] == A->sptr[p + 1]) {
+                /* every row in one piece without sub-pieces */
+                const double a = tb[p];
+                const double *c = coef + (p * nrows + q) * 5;
+                for (Py_ssize_t r = 0; r < m; r++)
+                    o[r * A->ldo] = value(A->rows_t[r] - tk, a, b, c);
+                A->nxt[k] = p;
+                continue;
+            }
+            if (p < n - 1 && si < tb[p + 2] &&
+                A->sptr[p] == A->sptr[p + 2]) {
+                /* one piece boundary among the rows, no sub-pieces */
+                const double a = tb[p], b2 = tb[p + 2];
+                const double *d = coef + (p * nrows + q) * 5;
+                const double *e = coef + ((p + 1) * nrows + q) * 5;
+                for (Py_ssize_t r = 0; r < m; r++) {
+                    s = A->rows_t[r] - tk;
+                    si = s + A->shifts[r];
+                    o[r * A->ldo] = si < b ? value(s, a, b, d)
+                                           : value(s, b, b2, e);
+                }
+                A->nxt[k] = si >= b ? p + 1 : p;
+                continue;
+            }
+            p = p0;
+        }
+        /* general: rows in any order, sub-pieces */
+        double a = 0.0, b = 0.0;
+        const double *c = NULL;
+        int loaded = 0;
+        double pb = 0.0, prev = 0.0;
+        int have_prev = 0;
+        int64_t key = -1, e = -1;
+        for (Py_ssize_t r = 0; r < m; r++) {
+            double s, si;
+            if (A->S == NULL) {
+                s = A->rows_t[r] - tk;
+                si = s + A->shifts[r];
+            } else {
+                s = A->S[r * A->lds + k];
+                si = A->SI[r * A->lds + k];
+            }
+            if (have_prev && si < prev) {       /* rows out of order */
+                p = p0;
+                loaded = 0;
+            }
+            prev = si;
+            have_prev = 1;
+            int load = 0;
+            if (!loaded || (pb <= si && p < n - 1)) {
+                while (p < n - 1 && tb[p + 1] <= si)
+                    p++;
+                pb = tb[p + 1];
+                loaded = 1;
+                e = -1;
+                if (A->sptr[p] < A->sptr[p + 1]) {
+                    e = A->sfirst[p * nrows + q];
+                    key = p * nrows + q;
+                    if (e >= ns)
+                        return -1;
+                }
+                load = 1;
+            }
+            if (e >= 0) {
+                /* this row's own sub-pieces of the piece: walk forward */
+                while (e + 1 < ns && A->skey[e + 1] == key &&
+                       A->sta[e + 1] <= si) {
+                    e++;
+                    load = 1;
+                }
+            }
+            if (load) {
+                if (e >= 0) {
+                    a = A->sta[e];
+                    b = A->stb[e];
+                    c = A->scoef + e * 5;
+                } else {
+                    a = tb[p];
+                    b = pb;
+                    c = coef + (p * nrows + q) * 5;
+                }
+            }
+            o[r * A->ldo] = value(s, a, b, c);
+        }
+        A->nxt[k] = p;
+    }
+    return 0;
+}
+
+static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 20 && nargs != 22) {
+        PyErr_Format(PyExc_TypeError,
+                     "read: 20 or 22 arguments expected, got %zd", nargs);
+        return NULL;
+    }
+    Py_ssize_t n, k0, k1;
+    if (as_index(argv[1], "n", &n) || as_index(argv[12], "k0", &k0) ||
+        as_index(argv[13], "k1", &k1))
+        return NULL;
+    const int times = argv[7] != Py_None;
+    bufs B = {.n = 0, .fn = "read"};
+    /* B.v: tb coef rows tau cur nxt out sptr sfirst skey sta stb scoef,
+     * then rows_t shifts, or S SI */
+    if (take(&B, argv[0], "tb", 'd', 1, 0) ||
+        take(&B, argv[2], "coef", 'd', 3, 0) ||
+        take(&B, argv[3], "rows", 'q', 1, 0) ||
+        take(&B, argv[4], "tau", 'd', 1, 0) ||
+        take(&B, argv[9], "cur", 'q', 1, 0) ||
+        take(&B, argv[10], "nxt", 'q', 1, 1) ||
+        take(&B, argv[11], "out", 'd', 2, 1) ||
+        take(&B, argv[14], "sptr", 'q', 1, 0) ||
+        take(&B, argv[15], "sfirst", 'q', 2, 0) ||
+        take(&B, argv[16], "skey", 'q', 1, 0) ||
+        take(&B, argv[17], "sta", 'd', 1, 0) ||
+        take(&B, argv[18], "stb", 'd', 1, 0) ||
+        take(&B, argv[19], "scoef", 'd', 2, 0) ||
+        (times ? take(&B, argv[7], "S", 'd', 2, 0) ||
+                 take(&B, argv[8], "SI", 'd', 2, 0)
+               : take(&B, argv[5], "rows_t", 'd', 1, 0) ||
+                 take(&B, argv[6], "shifts", 'd', 1, 0))) {
+        release(&B);
+        return NULL;
+    }
+    const Py_buffer *tb = &B.v[0], *coef = &B.v[1], *rows = &B.v[2],
+                    *tau = &B.v[3], *cur = &B.v[4], *nxt = &B.v[5],
+                    *out = &B.v[6], *sptr = &B.v[7], *sfirst = &B.v[8],
+                    *skey = &B.v[9], *sta = &B.v[10], *stb = &B.v[11],
+                    *scoef = &B.v[12], *x = &B.v[13], *y = &B.v[14];
+    const Py_ssize_t nch = rows->shape[0], ns = skey->shape[0];
+    const Py_ssize_t m = out->shape[0];
+    const char *bad = NULL;
+    if (n < 1 || tb->shape[0] < n + 1 || coef->shape[0] < n ||
+        coef->shape[2] != 5 || sptr->shape[0] < n + 1)
+        bad = "history arrays (tb, coef, sptr) shorter than n pieces";
+    else if (tau->shape[0] != nch || cur->shape[0] != nch ||
+             nxt->shape[0] != nch || out->shape[1] != nch)
+        bad = "rows, tau, cur, nxt and the columns of out differ in length";
+    else if (k0 < 0 || k1 < k0 || k1 > nch)
+        bad = "channel range k0, k1 outside the channels";
+    else if (sta->shape[0] != ns || stb->shape[0] != ns ||
+             scoef->shape[0] != ns || scoef->shape[1] != 5 ||
+             (ns > 0 && (sfirst->shape[0] < n ||
+                         sfirst->shape[1] != coef->shape[1])))
+        bad = "sub-piece arrays differ in length";
+    else if (times ? x->shape[0] != m || x->shape[1] != nch ||
+                     y->shape[0] != m || y->shape[1] != nch
+                   : x->shape[0] != m || y->shape[0] != m)
+        bad = times ? "S and SI must be shaped like out"
+                    : "rows_t and shifts must have one entry per row of out";
+    if (bad) {
+        PyErr_Format(PyExc_ValueError, "read: %s", bad);
+        release(&B);
+        return NULL;
+    }
+    args A;
+    memset(&A, 0, sizeof A);
+    A.tb = tb->buf;
+    A.coef = coef->buf;
+    A.rows = rows->buf;
+    A.tau = tau->buf;
+    A.cur = cur->buf;
+    A.nxt = nxt->buf;
+    A.out = out->buf;
+    A.sptr = sptr->buf;
+    A.sfirst = sfirst->buf;
+    A.skey = skey->buf;
+    A.sta = sta->buf;
+    A.stb = stb->buf;
+    A.scoef = scoef->buf;
+    if (times) {
+        A.S = x->buf;
+        A.SI = y->buf;
+    } else {
+        A.rows_t = x->buf;
+        A.shifts = y->buf;
+    }
+    A.n = n;
+    A.m = m;
+    A.nrows = coef->shape[1];
+    A.ldo = nch;
+    A.lds = nch;
+    A.ns = ns;
+    A.k0 = k0;
+    A.k1 = k1;
+    int rc = 0;
+    if (nargs == 22) {
+        /* channels k0 <= k < k1 shared with other callers in chunks: each
+         * takes the next chunk from the counter until none is left */
+        Py_ssize_t chunk;
+        if (as_index(argv[21], "chunk", &chunk) ||
+            take(&B, argv[20], "counter", 'q', 1, 1)) {
+            release(&B);
+            return NULL;
+        }
+        if (chunk < 1 || B.v[B.n - 1].shape[0] < 1) {
+            PyErr_SetString(PyExc_ValueError,
+                            "read: chunk must be >= 1 and counter hold one "
+                            "int64");
+            release(&B);
+            return NULL;
+        }
+        int64_t *counter = B.v[B.n - 1].buf;
+        Py_BEGIN_ALLOW_THREADS
+        for (;;) {
+            int64_t c = fetch_add(counter, chunk);
+            if (c >= k1 - k0)
+                break;
+            A.k0 = k0 + c;
+            A.k1 = k1 - A.k0 > chunk ? A.k0 + chunk : k1;
+            if ((rc = loop(&A)) < 0)
+                break;
+        }
+        Py_END_ALLOW_THREADS
+    } else {
+        Py_BEGIN_ALLOW_THREADS
+        rc = loop(&A);
+        Py_END_ALLOW_THREADS
+    }
+    release(&B);
+    if (rc < 0) {
+        PyErr_SetString(PyExc_ValueError,
+                        "read: a channel's row, cursor or sub-piece index "
+                        "lies outside the history");
+        return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
+static PyObject *reads_advance(PyObject *self, PyObject *const *argv,
+                         Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 5) {
+        PyErr_Format(PyExc_TypeError,
+                     "advance: 5 arguments expected, got %zd", nargs);
+        return NULL;
+    }
+    bufs B = {.n = 0, .fn = "advance"};
+    Py_ssize_t n;
+    if (as_index(argv[1], "n", &n))
+        return NULL;
+    double t_now = PyFloat_AsDouble(argv[3]);
+    if (t_now == -1.0 && PyErr_Occurred())
+        return NULL;
+    if (take(&B, argv[0], "tb", 'd', 1, 0) ||
+        take(&B, argv[2], "cur", 'q', 1, 1) ||
+        take(&B, argv[4], "tau", 'd', 1, 0))
+        goto fail;
+    const double *tb = B.v[0].buf, *tau = B.v[2].buf;
+    int64_t *cur = B.v[1].buf;
+    Py_ssize_t nch = B.v[1].shape[0];
+    if (n < 1 || B.v[0].shape[0] < n + 1 || B.v[2].shape[0] != nch) {
+        PyErr_SetString(PyExc_ValueError,
+                        "advance: tb shorter than n, or cur and tau differ "
+                        "in length");
+        goto fail;
+    }
+    int rc = 0;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t k = 0; k < nch; k++) {
+        int64_t p = cur[k];
+        if (p < 0 || p >= n) {
+            rc = -1;
+            break;
+        }
+        const double si = t_now - tau[k];
+        while (p < n - 1 && tb[p + 1] <= si)
+            p++;
+        cur[k] = p;
+    }
+    Py_END_ALLOW_THREADS
+    release(&B);
+    if (rc < 0) {
+        PyErr_SetString(PyExc_ValueError,
+                        "advance: a cursor lies outside the history");
+        return NULL;
+    }
+    Py_RETURN_NONE;
+fail:
+    release(&B);
+    return NULL;
+}
+
+static PyMethodDef methods[] = {
+    {"read", (PyCFunction)(void (*)(void))reads_read, METH_FASTCALL,
+     "Delayed values of channels k0 <= k < k1 (see kernels.read_rows)."},
+    {"advance", (PyCFunction)(void (*)(void))reads_advance, METH_FASTCALL,
+     "Cursors moved forward to the pieces holding t_now - tau."},
+    {NULL, NULL, 0, NULL}
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "_reads",
+    "Compiled channel-history reads (see wavecontrol.sim.kernels).", -1, methods,
+    NULL, NULL, NULL, NULL
+};
+
+PyMODINIT_FUNC PyInit__reads(void)
+{
+    return PyModule_Create(&module);
+}

@@ -1,0 +1,163 @@
+"""Fast evaluation of a delay-free core: one call for the state derivative
+and the outputs, without python-control's per-call checks."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import control as ct
+
+__all__ = ["core_evaluator"]
+
+
+# --------------------------------------------------------------------------
+# fast evaluation of a delay-free core
+# --------------------------------------------------------------------------
+def core_evaluator(core, params=None):
+    """Fast ``(rhs_out, out)`` callables for a python-control core.
+
+    ``rhs_out(t, x, u, w, want_out=True) -> (xdot, yz)`` (yz None when
+    not wanted) and ``out(t, x, u, w) -> yz`` with the core's inputs
+    ``[u; w]``.  Parameters are merged as
+    python-control does (subsystem < interconnection < `params`) and passed
+    to the update and output functions directly; a core of another kind is
+    deep-copied before its parameters are set.  The user's system is never
+    modified.
+    """
+    if isinstance(core, ct.StateSpace):
+        sys = core if not params else None
+        if sys is None:
+            raise ValueError("params given for a linear system: a StateSpace "
+                             "core has no parameters to set")
+        A, B, C, D = (np.asarray(M, dtype=float) for M in
+                      (core.A, core.B, core.C, core.D))
+
+        def rhs_out(t, x, u, w, want_out=True):
+            uw = np.concatenate([u, w])
+            return A @ x + B @ uw, (C @ x + D @ uw) if want_out else None
+
+        def out(t, x, u, w):
+            return C @ x + D @ np.concatenate([u, w])
+        return rhs_out, out
+
+    if type(core) is ct.NonlinearIOSystem:
+        # read the functions and merged parameters: no copy, no mutation
+        prm = dict(core.params)
+        prm.update(params or {})
+        rhs, outf = _leaf_functions(core, prm)
+
+        def rhs_out(t, x, u, w, want_out=True):
+            uw = np.concatenate([u, w]) if u.size else w
+            return rhs(t, x, uw), outf(t, x, uw) if want_out else None
+
+        def out(t, x, u, w):
+            return outf(t, x, np.concatenate([u, w]) if u.size else w)
+        return rhs_out, out
+    if isinstance(core, ct.InterconnectedSystem) and all(
+            hasattr(core, a) for a in ("connect_map", "input_map",
+                                       "output_map", "syslist")) and all(
+            type(s) is ct.NonlinearIOSystem or isinstance(s, ct.StateSpace)
+            for s in core.syslist):
+        # python-control's parameter precedence: subsystem < interconnection
+        # < call, computed here instead of set on the (user's) subsystems
+        prms = []
+        for s in core.syslist:
+            local = dict(s.params)
+            local.update(core.params)
+            local.update(params or {})
+            prms.append(local)
+        return _interconnected_evaluator(core, prms)
+    sys = copy.deepcopy(core)
+    sys._update_params(params)
+    if isinstance(sys, ct.InterconnectedSystem) and all(
+            hasattr(sys, a) for a in ("connect_map", "input_map",
+                                      "output_map", "syslist")):
+        return _interconnected_evaluator(sys)
+
+    def rhs_out(t, x, u, w, want_out=True):
+        uw = np.concatenate([u, w])
+        return sys._rhs(t, x, uw), sys._out(t, x, uw) if want_out else None
+
+    def out(t, x, u, w):
+        return sys._out(t, x, np.concatenate([u, w]))
+    return rhs_out, out
+
+
+def _leaf_functions(s, prm=None):
+    """(rhs(t, x, u), out(t, x, u)) of one subsystem, without python-control's
+    per-call wrappers where the system's structure allows it; `prm`: the
+    parameters to pass (default: the ones python-control set on it)."""
+    if isinstance(s, ct.StateSpace):          # incl. LinearICSystem
+        A, B, C, D = (np.asarray(M, dtype=float) for M in (s.A, s.B, s.C, s.D))
+        if s.nstates == 0:
+            return None, (lambda t, x, u: D @ u)
+        return (lambda t, x, u: A @ x + B @ u), (lambda t, x, u: C @ x + D @ u)
+    if type(s) is ct.NonlinearIOSystem:
+        upd, outf = s.updfcn, s.outfcn
+        if prm is None:
+            prm = s._current_params
+        ny = s.noutputs
+
+        def rhs(t, x, u):
+            return np.asarray(upd(t, x, u, prm), dtype=float).reshape(-1)
+        if outf is None:
+            def out(t, x, u):
+                return x[:ny]
+        else:
+            def out(t, x, u):
+                return np.asarray(outf(t, x, u, prm), dtype=float).reshape(-1)
+        return (rhs if s.nstates else None), out
+    return (s._rhs if s.nstates else None), s._out
+
+
+def _interconnected_evaluator(sys, prms=None):
+    """Evaluator of a python-control InterconnectedSystem core.
+
+    Same fixed-point resolution of the static connections as python-control
+    (outputs recomputed until the subsystem inputs stop changing, at most
+    nsys + 1 passes), with the outputs and the state derivative computed
+    from one resolution, and light per-subsystem functions.
+    """
+    leaves = []
+    si = ui = yi = 0
+    for k, s in enumerate(sys.syslist):
+        rhs, out = _leaf_functions(s, None if prms is None else prms[k])
+        leaves.append((rhs, out, slice(si, si + s.nstates),
+                       slice(ui, ui + s.ninputs), slice(yi, yi + s.noutputs)))
+        si += s.nstates
+        ui += s.ninputs
+        yi += s.noutputs
+    cmap, imap, omap = sys.connect_map, sys.input_map, sys.output_map
+    nsub_y = yi
+    nx = sys.nstates
+    passes = len(leaves) + 1
+
+    def resolve(t, x, uw):
+        ext = imap @ uw
+        ulist = ext
+        y = np.zeros(nsub_y)
+        for _ in range(passes):
+            for rhs, out, xs, us, ys in leaves:
+                y[ys] = out(t, x[xs], ulist[us])
+            new = cmap @ y + ext
+            if np.array_equal(new, ulist):
+                return ulist, y
+            ulist = new
+        raise RuntimeError(f"algebraic loop detected in '{sys.name}': the "
+                           "static connections do not settle")
+
+    def rhs_out(t, x, u, w, want_out=True):
+        uw = np.concatenate([u, w])
+        ulist, y = resolve(t, x, uw)
+        xdot = np.empty(nx)
+        for rhs, out, xs, us, ys in leaves:
+            if rhs is not None:
+                xdot[xs] = rhs(t, x[xs], ulist[us])
+        return xdot, (omap @ np.concatenate([y, ulist])) if want_out \
+            else None
+
+    def out(t, x, u, w):
+        ulist, y = resolve(t, x, np.concatenate([u, w]))
+        return omap @ np.concatenate([y, ulist])
+    return rhs_out, out

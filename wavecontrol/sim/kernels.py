@@ -1,0 +1,184 @@
+"""Compiled loops of the channel-history reads.
+
+Reading the delayed values of a step is, per channel, a walk forward from
+the channel's current piece and a Horner evaluation per stage time.  In
+numpy this takes a dozen passes over (stages x channels) temporaries and a
+scatter/gather for the channels whose stage times straddle a piece; for
+tens of thousands of channels those passes cost more than the rest of the
+step.  One compiled loop per channel (the C extension `wavecontrol.sim._reads`,
+built at install) does the same arithmetic in the same order, with
+floating-point contraction off, so that its results are bit-identical to
+`ChannelHistory`'s numpy reads; it needs no temporaries.
+
+The extension is optional: where it was not built (no C compiler at
+install) or is switched off by the environment variable
+``WAVECONTROL_NO_COMPILED``, every read takes the numpy path (and a large
+history warns once if the extension is missing).  Otherwise it serves
+every history from `MIN_CHANNELS` channels on (one: a call costs a few
+microseconds, 10-30 times less than the numpy read of the same rows, at
+any size).  Reads of very many channels are shared between threads on
+disjoint channel ranges (the loop releases the GIL; the threads live for
+one read, so nothing is left running across a fork).
+"""
+
+from __future__ import annotations
+
+import _thread
+import os
+
+import numpy as np
+
+__all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "WARN_CHANNELS",
+           "CompiledReadsMissing", "available", "warn_if_missing",
+           "read_rows", "advance"]
+
+#: channels from which `ChannelHistory` uses the compiled reads (every
+#: history; the tests raise it to reach the numpy reads)
+MIN_CHANNELS = 1
+#: channels from which a read is shared between threads (the loop releases
+#: the GIL; one short-lived thread per extra core, at most 4 threads, or
+#: the number in the environment variable WAVECONTROL_THREADS)
+MIN_CHANNELS_THREADED = 8192
+
+
+def _nthreads() -> int:
+    env = os.environ.get("WAVECONTROL_THREADS")
+    if env:
+        try:
+            return max(1, int(env))
+        except ValueError:
+            raise ValueError(f"WAVECONTROL_THREADS must be a whole number "
+                             f">= 1; got {env!r}") from None
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:                  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    return min(cores, 4)
+
+
+_state = {"loaded": False, "read": None, "advance": None, "why": None,
+          "warned": False}
+
+#: channels from which a history read in numpy because the extension is
+#: missing (not switched off) warns, once per process
+WARN_CHANNELS = 2048
+
+
+class CompiledReadsMissing(UserWarning):
+    """The compiled reads were not built: large networks run slower."""
+
+
+def warn_if_missing(nchannels: int) -> None:
+    """Warn once if a history of `nchannels` channels (at least
+    `WARN_CHANNELS`) must read in numpy because the extension could not be
+    imported (not when it is switched off on purpose)."""
+    _load()
+    if (_state["read"] is None and _state["why"] is not None
+            and not _state["warned"] and nchannels >= WARN_CHANNELS):
+        import warnings
+        _state["warned"] = True
+        warnings.warn(
+            f"wavecontrol's compiled delay-line reads are missing "
+            f"({_state['why']}): the {nchannels} channels are read in numpy, "
+            f"several times slower.  Reinstall wavecontrol from its source "
+            f"where a C compiler and the Python headers are (in a checkout: "
+            f"pip install --force-reinstall --no-deps .), or set "
+            f"WAVECONTROL_NO_COMPILED=1 to read in numpy without this "
+            f"warning.", CompiledReadsMissing, stacklevel=3)
+
+
+def _load():
+    if _state["loaded"]:
+        return
+    _state["loaded"] = True
+    if os.environ.get("WAVECONTROL_NO_COMPILED"):
+        return
+    try:
+        from . import _reads
+    except ImportError as exc:
+        _state["why"] = str(exc)
+        return
+    _state["read"] = _reads.read
+    _state["advance"] = _reads.advance
+
+
+def available() -> bool:
+    """Whether the compiled reads can be used (the extension was built and
+    is not switched off by the environment variable
+    ``WAVECONTROL_NO_COMPILED``)."""
+    _load()
+    return _state["read"] is not None
+
+
+def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
+              times=None, nxt=None):
+    """Delayed values at stage times: ``out[r, k] = z_k(rows_t[r] - tau[k])``,
+    channel k's signal being stored in row ``rows[k]`` of `coef`.
+
+    The piece of row r is found walking forward from ``cur[k]`` with the
+    index time ``rows_t[r] - tau[k] + shifts[r]``; local times are clipped
+    to the piece as in `ChannelHistory.__call__`.  All arrays contiguous:
+    tb (cap + 1,), coef (cap, nrows, 5), rows (nchannels,) int64,
+    tau (nchannels,), rows_t and shifts (m,), cur (nchannels,) int64,
+    out (m, nchannels); ``sub = (ptr, first, keys, starts, ends, coefs)``
+    the history's sub-pieces (see `ChannelHistory.append`; piece p's are
+    ``ptr[p] <= e < ptr[p + 1]``, row q's first one ``first[p, q]``, -1
+    if none, for the pieces that have some).  ``times = (S, SI)``, optional: read
+    channel k at the times S[:, k] (index times SI[:, k]), arrays
+    (m, nchannels), instead (rows_t, shifts and tau are then not used).
+    ``nxt`` (nchannels,) int64, optional: receives each channel's piece of
+    the last row (the cursor for the next step when that row is its end).
+    """
+    fn = _state["read"]
+    nd = rows.size
+    S, SI = (None, None) if times is None else times
+    if nxt is None:
+        nxt = np.empty(nd, dtype=np.int64)
+    nt = _nthreads() if nd >= MIN_CHANNELS_THREADED else 1
+    if nt == 1:
+        fn(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, 0,
+           nd, *sub)
+        return
+    # the channels in chunks that the threads take in turn from a shared
+    # counter (a thread that starts late takes fewer; the arrays are only
+    # read, and `out` is written in disjoint columns)
+    counter = np.zeros(1, dtype=np.int64)
+    chunk = max(256, nd // (8 * nt))
+    args = (tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, 0,
+            nd, *sub, counter, chunk)
+    _in_threads(fn, args, nt)
+
+
+def _in_threads(fn, args, nt):
+    """fn(*args) in this thread and in nt - 1 new ones, joined before
+    returning (their errors re-raised here).  Low-level threads:
+    `threading.Thread` waits until a new thread runs, about 0.4 ms a read
+    here."""
+    done, errors = [], []
+
+    def run(lock):
+        try:
+            fn(*args)
+        except BaseException as exc:        # pragma: no cover - defensive
+            errors.append(exc)
+        finally:
+            lock.release()
+
+    for _ in range(nt - 1):
+        lock = _thread.allocate_lock()
+        lock.acquire()
+        _thread.start_new_thread(run, (lock,))
+        done.append(lock)
+    try:
+        fn(*args)
+    finally:
+        for lock in done:
+            lock.acquire()
+    if errors:                              # pragma: no cover - defensive
+        raise errors[0]
+
+
+def advance(tb, n, cur, t_now, tau):
+    """Move every ``cur[k]`` forward (in place) to the piece holding
+    ``t_now - tau[k]``."""
+    _state["advance"](tb, n, cur, t_now, tau)

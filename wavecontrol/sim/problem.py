@@ -1,0 +1,162 @@
+"""The arguments of a simulation as arrays and callables: time points,
+inputs, state vectors, histories and their piecewise fits."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .integrator import _NODES, _NODE_TO_COEF
+
+
+# --------------------------------------------------------------------------
+# argument processing
+# --------------------------------------------------------------------------
+def _process_timepts(timepts, sys):
+    T = np.asarray(timepts, dtype=float)
+    if T.ndim != 1 or T.size < 2:
+        raise ValueError("timepts must be a 1-D array of at least two "
+                         f"increasing times; got shape {T.shape}")
+    if not np.all(np.isfinite(T)):
+        raise ValueError("timepts must be finite")
+    if np.any(np.diff(T) <= 0):
+        raise ValueError("timepts must be strictly increasing")
+    if sys.isdtime(strict=True):
+        dt = 1.0 if sys.dt is True else float(sys.dt)
+        steps = np.diff(T) / dt
+        if np.any(np.abs(steps - 1) > 1e-9):
+            raise ValueError(f"discrete-time system '{sys.name}' (dt = "
+                             f"{dt:g}): timepts must be spaced by dt")
+    return T
+
+
+def _checked(fn, n, what, needed):
+    """fn(t) as an array of n values, or an error naming `what` and what
+    was `needed` (e.g. "'sys' has 2 inputs")."""
+    def call(t):
+        v = np.asarray(fn(t), dtype=float).reshape(-1)
+        if v.size != n:
+            raise ValueError(f"{what}(t) returned {v.size} values; "
+                             f"{needed}")
+        return v
+    return call
+
+
+def _process_inputs(inputs, T, nu, name) -> tuple[Callable, np.ndarray]:
+    """Return u(t) and the inputs on the time grid, shape (nu, len(T))."""
+    if callable(inputs):
+        u_call = _checked(inputs, nu, "inputs", f"'{name}' has {nu} inputs")
+        u_call(T[0])
+        U = np.column_stack([u_call(t) for t in T]) if nu else \
+            np.zeros((0, T.size))
+        return u_call, U
+    if isinstance(inputs, (list, tuple)) and nu > 1 and len(inputs) == nu:
+        rows = []
+        for i, v in enumerate(inputs):
+            v = np.asarray(v, dtype=float)
+            if v.ndim == 0:
+                rows.append(np.full(T.size, float(v)))
+            elif v.shape == (T.size,):
+                rows.append(v)
+            else:
+                raise ValueError(f"inputs[{i}] must be a scalar or have one "
+                                 f"value per time point ({T.size}); got "
+                                 f"shape {v.shape}")
+        U = np.array(rows)
+    else:
+        U = np.asarray(inputs, dtype=float)
+        if U.ndim == 0:
+            U = np.full((nu, T.size), float(U))
+        elif U.ndim == 1 and nu == 1 and U.size == T.size:
+            U = U.reshape(1, -1)
+        elif U.ndim == 1 and U.size == nu:
+            U = np.repeat(U[:, None], T.size, axis=1)
+        elif U.ndim == 2 and U.shape == (nu, T.size):
+            pass
+        else:
+            raise ValueError(
+                f"inputs of shape {U.shape} do not fit '{name}': it has {nu} "
+                f"inputs and there are {T.size} time points; give a scalar, "
+                f"one value per input, an array of shape ({nu}, {T.size}) or "
+                "a callable u(t)")
+    if not np.all(np.isfinite(U)):
+        raise ValueError("inputs must be finite")
+    if nu == 0:
+        return (lambda t: np.empty(0)), U
+    if np.all(U == U[:, :1]):
+        u_const = U[:, 0].copy()
+        return (lambda t: u_const), U
+    slopes = np.diff(U, axis=1) / np.diff(T)
+
+    def u_interp(t):
+        # linear interpolation between time points, as python-control does
+        j = min(max(int(np.searchsorted(T, t, side="right")) - 1, 0),
+                T.size - 2)
+        return U[:, j] + slopes[:, j] * (t - T[j])
+    return u_interp, U
+
+
+def _state_vector(v, n, what, unit="states"):
+    """`v` as n values: a scalar (broadcast), n values, or a list of
+    per-block vectors (concatenated, as python-control takes them)."""
+    try:
+        if isinstance(v, (list, tuple)):
+            v = np.concatenate([np.asarray(e, dtype=float).reshape(-1)
+                                for e in v]) if len(v) else np.empty(0)
+        v = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{what} must be numbers; got {v!r}") from None
+    if v.ndim == 0:
+        v = np.full(n, float(v))
+    v = v.reshape(-1)
+    if v.size != n:
+        raise ValueError(f"{what} has {v.size} values; the system has {n} "
+                         f"{unit} (give a scalar, one value each or a "
+                         "list of per-block vectors)")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{what} must be finite")
+    return v
+
+
+def _process_history(history, initial_state, t0, n):
+    """Return (phi callable or None-for-constant, constant value, x0)."""
+    if history is None:
+        x0 = _state_vector(0.0 if initial_state is None else initial_state,
+                           n, "initial_state")
+        return None, x0, x0
+    if callable(history):
+        phi = _checked(history, n, "history", f"the system has {n} states")
+        h0 = phi(t0)
+        if not np.all(np.isfinite(h0)):
+            raise ValueError("history(t0) is not finite")
+        x0 = h0 if initial_state is None else _state_vector(
+            initial_state, n, "initial_state")
+        return phi, None, x0
+    hc = _state_vector(history, n, "history")
+    x0 = hc if initial_state is None else _state_vector(
+        initial_state, n, "initial_state")
+    return None, hc, x0
+
+
+def _fit_pieces(fun, a, b, nd, tol, max_pieces=4096):
+    """Piecewise quartic fit of fun(s) -> (nd,) on [a, b] (equal pieces,
+    refined until the midpoint error is below tol)."""
+    npc = 8
+    while True:
+        edges = np.linspace(a, b, npc + 1)
+        coefs = []
+        err = 0.0
+        for j in range(npc):
+            t0, t1 = edges[j], edges[j + 1]
+            vals = np.array([fun(t0 + c * (t1 - t0)) for c in _NODES])
+            cf = vals.T @ _NODE_TO_COEF
+            for c in (0.125, 0.625):
+                exact = fun(t0 + c * (t1 - t0))
+                approx = cf @ (c ** np.arange(5))
+                err = max(err, float(np.max(np.abs(exact - approx)
+                                            / (1 + np.abs(exact)))))
+            coefs.append(cf)
+        if err <= tol or npc >= max_pieces:
+            return edges, coefs
+        npc *= 2

@@ -1,0 +1,283 @@
+"""Time responses of delayed block diagrams (`simulate`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import control as ct
+
+from ..core.delaysys import DelaySystem, _as_iosystem
+from .evaluator import core_evaluator
+from .history import ChannelHistory
+from .integrator import integrate, propagate_breakpoints, step_discrete
+from .problem import (_checked, _fit_pieces, _process_history,
+                      _process_inputs, _process_timepts)
+from .rest import rest_history
+
+__all__ = ["simulate"]
+
+
+def _detect_neutral(sys, out, t0, x0, nu):
+    """Whether the channel entries z depend directly on the delayed w."""
+    nd, ny = sys.nchannels, sys.noutputs
+    core = sys.core
+    if nd == 0:
+        return False
+    if isinstance(core, ct.StateSpace):
+        return bool(np.any(np.asarray(core.D)[ny:, nu:] != 0))
+    # probe: z at zero and at random w, at x0 and at two random states
+    rng = np.random.default_rng(12345)
+    u0 = np.zeros(nu)
+    for x in (x0, x0 + rng.standard_normal(x0.size),
+              rng.standard_normal(x0.size) * (1 + np.abs(x0))):
+        z0 = out(t0, x, u0, np.zeros(nd))[ny:]
+        z1 = out(t0, x, u0, rng.standard_normal(nd))[ny:]
+        if np.any(np.abs(z1 - z0) > 1e-12 * (1 + np.abs(z0))):
+            return True
+    return False
+
+
+# --------------------------------------------------------------------------
+# public API
+# --------------------------------------------------------------------------
+#: up to this many channels, neutral systems get `rest_history`'s default
+_REST_MAX_CHANNELS = 200
+
+def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
+             params=None, *, channel_history=None, rtol: float = 1e-6,
+             atol: float = 1e-9, max_step: float = np.inf,
+             fixed_step: float | None = None, first_step: float | None = None,
+             error_norm: str = "max",
+             breakpoints: str = "auto", max_breakpoints: int = 500,
+             max_steps: int = 1_000_000, max_abs: float = 1e12,
+             return_x: bool = False, squeeze: bool | None = None,
+             transpose: bool = False) -> ct.TimeResponseData:
+    """Time response of a delayed block diagram (or any python-control system).
+
+    Parameters
+    ----------
+    sys : DelaySystem or python-control system
+        A plain python-control system (no delays) is simulated with the same
+        integrator; its result agrees with `control.input_output_response`.
+    timepts : array_like
+        Increasing times at which the response is returned; the
+        integration runs from ``timepts[0]`` (t0) to ``timepts[-1]``.
+        Discrete time: spaced by the sampling time.
+    inputs : scalar, array_like or callable, optional
+        External inputs u: a scalar or one value per input (constant), an
+        array of shape (ninputs, len(timepts)) interpolated linearly between
+        time points as python-control does, a list with one scalar or array
+        per input, or a callable ``u(t)`` returning ninputs values.
+    initial_state : scalar or array_like, optional
+        x(t0).  Default: ``history(t0)`` when a history is given, else 0.
+    history : scalar, array_like or callable, optional
+        The state for t <= t0: a constant for all states, one value per
+        state, or a callable ``phi(t)`` (absolute time, t <= t0) returning
+        the state.  Default: the state held at `initial_state` for t <= t0.
+    params : dict, optional
+        Parameter values passed to the core (a copy of it is used).
+    channel_history : scalar, array_like or callable, optional
+        What the delay lines hold before t0: the channel entries z_k(t) for
+        t < t0, as a constant, one value per channel or a callable ``psi(t)``
+        returning `nchannels` values.  Default: the core's channel outputs
+        computed from the state history with zero external inputs (the
+        system at rest, no excitation, before t0).  For channels without
+        direct feedthrough from w to z (D22 = 0) this is the usual DDE
+        initial function z = g(phi(t)).  For channels whose entry depends on
+        the incoming value (wave reflections) with a held state history,
+        it is `rest_history`'s line content consistent with the channel
+        algebra (no jump of the waves at t0; at most 200 channels, beyond
+        which, or with a callable history, each side emits from its state
+        into an empty line).
+    rtol, atol : float, optional
+        Relative and absolute tolerances of the adaptive step control.
+    error_norm : {'max', 'rms'}, optional
+        How the scaled error estimates of the states and channel pieces are
+        combined: 'max' (default) holds every state to the tolerance, also
+        across the derivative jumps that each of many distinct delays puts
+        in its own state; 'rms' (scipy's norm) averages them, which takes
+        far fewer steps for networks with thousands of distinct delays at
+        the price of a global error several times the tolerance.
+    max_step : float, optional
+        Largest step.  Steps are also never longer than the smallest delay.
+    fixed_step : float, optional
+        Fixed-step mode: steps of this length (shortened only to land on
+        breakpoints and the final time), no error control.
+    first_step : float, optional
+        Initial step of the adaptive mode (default: estimated).
+    breakpoints : {'auto', 'none'}, optional
+        'auto' lands steps on t0 + sums of delays (the propagated derivative
+        jumps) up to order 5, as long as there are at most
+        `max_breakpoints` in the horizon (whole levels only); for neutral
+        systems (z depending directly on w) it also finds the jumps of the
+        channel entries on the way and lands on every time they arrive
+        through a delay, however many.  'none' relies on the step control
+        alone.
+    max_steps : int, optional
+        Stop (success False) after this many steps.
+    max_abs : float, optional
+        Stop (success False, clear message) when a state exceeds it.
+    return_x, squeeze, transpose : optional
+        As in `control.input_output_response`.
+
+    Returns
+    -------
+    control.TimeResponseData
+        time, outputs, states and inputs on `timepts` (up to the last time
+        reached when the integration stopped early), ``success`` and
+        ``message``; plots with ``.plot()``, exports with ``.to_pandas()``.
+
+    Notes
+    -----
+    Dormand-Prince 5(4) with its quartic continuous extension; the delay
+    lines are held as dense piecewise quartics, read vectorised at every
+    stage, so the error control sees the delayed values, and each piece is
+    checked at an extra node.  Whether the channel entries z depend
+    directly on w is found by probing the core at three states with random
+    w (exact for linear cores); a core whose z depends on w only in some
+    region of the state space could be misjudged.  Steps are limited
+    to the smallest delay (explicit scheme); a tiny delay therefore makes
+    small steps (cost, not error).  Discrete-time systems are stepped
+    exactly with integer sample delays.  Stiff cores are not the target:
+    the method is explicit.
+
+    The derivative jump at t0 reaches t0 + tau_k, t0 + tau_i + tau_j, ...:
+    steps land on these breakpoints while they are few (``breakpoints``);
+    with many distinct delays they fall inside steps, where a
+    Runge-Kutta step has a local error O(h^2) that its estimate
+    underrates.  Blocks of states that interact only through the delay
+    lines (declared ``state_blocks``) take sub-steps at their first-level
+    kinks t0 + tau_k instead (see `wavecontrol.kinks`), and at the second
+    level t0 + tau_j + tau_k too when the history jumps at t0 (the first
+    level then being jumps); the higher levels, smoother, are left to the
+    step control.
+
+    The delay lines are read by a compiled loop (a C extension built at
+    install, with a numpy fallback; threads for very many channels, see
+    `wavecontrol.sim.kernels`).  A core built for a large network can declare
+    facts on its `DelaySystem`:
+    channels that carry one signal (``shared_entries``: one history row per
+    signal), entries and outputs that are linear maps of the states
+    (``entry_map``: the channel pieces come from the states' dense output;
+    ``state_output_map``: the outputs at the requested times too), and
+    blocks of states (``state_blocks``).  `Network`'s vectorised path
+    declares them where they hold.
+    """
+    if not isinstance(sys, DelaySystem):
+        sys = DelaySystem(_as_iosystem(sys, "simulate"), [])
+    if error_norm not in ("max", "rms"):
+        raise ValueError(f"error_norm must be 'max' or 'rms'; got "
+                         f"{error_norm!r}")
+    if breakpoints not in ("auto", "none"):
+        raise ValueError(f"breakpoints must be 'auto' or 'none'; got "
+                         f"{breakpoints!r}")
+    for nm, v in (("rtol", rtol), ("atol", atol)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{nm} must be finite and > 0; got {v}")
+    if not max_step > 0:
+        raise ValueError(f"max_step must be > 0; got {max_step}")
+    if params is not None and not isinstance(params, dict):
+        raise TypeError("params must be a dict of parameter values")
+    T = _process_timepts(timepts, sys)
+    nu, ny, nx, nd = sys.ninputs, sys.noutputs, sys.nstates, sys.nchannels
+    tau = np.asarray(sys.delays, dtype=float)
+    u_of_t, U = _process_inputs(inputs, T, nu, sys.name)
+    phi, hconst, x0 = _process_history(history, initial_state, T[0], nx)
+    rhs_out, out = core_evaluator(sys.core, params)
+    t0 = float(T[0])
+    discrete = sys.isdtime(strict=True)
+    zero_u, zero_w = np.zeros(nu), np.zeros(nd)
+
+    def z_default(s):
+        xs = hconst if phi is None else phi(s)
+        return out(s, xs, zero_u, zero_w)[ny:]
+
+    neutral = bool(nd) and not discrete and _detect_neutral(sys, out, t0,
+                                                            x0, nu)
+    if channel_history is None and neutral and phi is None and \
+            nd <= _REST_MAX_CHANNELS:
+        # reflecting channels: line contents consistent with the held state
+        channel_history = rest_history(sys, hconst, 0.0, t0=t0,
+                                       params=params)
+    if channel_history is None:
+        z_pre = z_default
+        z_const = phi is None
+    elif callable(channel_history):
+        z_pre = _checked(channel_history, nd, "channel_history",
+                         f"'{sys.name}' has {nd} channels")
+        z_const = False
+    else:
+        zc = np.asarray(channel_history, dtype=float)
+        zc = np.full(nd, float(zc)) if zc.ndim == 0 else zc.reshape(-1)
+        if zc.size != nd:
+            raise ValueError(f"channel_history has {zc.size} values; "
+                             f"'{sys.name}' has {nd} channels")
+        z_pre = (lambda s: zc)
+        z_const = True
+    if nd:
+        zc0 = np.asarray(z_pre(t0 - (1 if discrete else tau.max())))
+        if not np.all(np.isfinite(zc0)):
+            raise ValueError("the channel history is not finite")
+
+    if discrete:
+        dmax = int(tau.max()) if nd else 0
+        dt = 1.0 if sys.dt is True else float(sys.dt)
+        zh = np.array([z_pre(t0 + (n - dmax) * dt) for n in range(dmax)]) \
+            if nd else np.empty((0, 0))
+        zh = zh.reshape(dmax, nd)
+
+        def u_seq(n):
+            return U[:, n]
+        X, Y, success, message = step_discrete(
+            rhs_out, nx, ny, tau.astype(int), zh, u_seq, x0, T, max_abs)
+        Tout = T[:X.shape[1]]
+    else:
+        if fixed_step is not None:
+            fixed_step = float(fixed_step)
+            if not (np.isfinite(fixed_step) and fixed_step > 0):
+                raise ValueError(f"fixed_step must be finite and > 0; got "
+                                 f"{fixed_step}")
+            if nd and fixed_step > tau.min() * (1 + 1e-12):
+                raise ValueError(
+                    f"fixed_step = {fixed_step:g} exceeds the smallest delay "
+                    f"{tau.min():g}: the explicit scheme needs steps no "
+                    "longer than every delay")
+        tmax = float(tau.max()) if nd else 0.0
+        hist = ChannelHistory(nd, 4, capacity=64, keep=tmax * (1 + 1e-9),
+                              shared=sys.shared_entries)
+        if nd:
+            a = t0 - tmax * (1 + 1e-9) - 1e-12
+            if z_const:
+                cf = np.zeros((nd, 5))
+                cf[:, 0] = z_pre(t0 - tmax)
+                hist.append(a, t0, cf)
+            else:
+                edges, coefs = _fit_pieces(z_pre, a, t0, nd,
+                                           tol=min(rtol, 1e-8) * 1e-2)
+                for j, cf in enumerate(coefs):
+                    hist.append(edges[j], edges[j + 1], cf)
+        if breakpoints == "auto" and nd:
+            bps = propagate_breakpoints(t0, float(T[-1]), tau,
+                                        neutral=False, max_level=5,
+                                        max_count=max_breakpoints)
+        else:
+            bps = np.empty(0)
+        res = integrate(rhs_out, out, nx, ny, tau, hist, u_of_t, x0, T,
+                        rtol=rtol, atol=atol, max_step=max_step,
+                        fixed_step=fixed_step, breakpoints=bps,
+                        max_steps=max_steps, max_abs=max_abs,
+                        first_step=first_step, neutral=neutral,
+                        track_jumps=neutral and breakpoints == "auto",
+                        error_norm=error_norm, entry_map=sys.entry_map,
+                        state_output_map=sys.state_output_map,
+                        state_blocks=sys.state_blocks)
+        X, Y, success, message = res.states, res.outputs, res.success, \
+            res.message
+        Tout = res.time
+    m = Tout.size
+    return ct.TimeResponseData(
+        Tout, Y, X, U[:, :m], issiso=(nu == 1 and ny == 1),
+        output_labels=sys.output_labels, state_labels=sys.state_labels,
+        input_labels=sys.input_labels, title="Delayed response of "
+        + sys.name, sysname=sys.name, params=params, success=success,
+        message=message, return_x=return_x, squeeze=squeeze,
+        transpose=transpose, plot_inputs=nu > 0)
