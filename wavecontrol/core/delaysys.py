@@ -14,6 +14,7 @@ around a bigger core, so the form is closed under interconnection.
 from __future__ import annotations
 
 import copy
+import sys as _sys
 from typing import Sequence
 
 import numpy as np
@@ -397,7 +398,17 @@ class DelaySystem(ct.InputOutputSystem):
     @property
     def params(self) -> dict:
         """Parameters of the core (python-control's merged namespace)."""
+        if _sys._getframe(1).f_globals.get("__name__", "").startswith(
+                "control."):
+            # python-control's own builders (control.interconnect reads
+            # the members' params) would make a system that ignores the
+            # delays: refuse at build time
+            _refuse_python_control("control.interconnect")
         return self._core.params
+
+    def _update_params(self, params):
+        # what python-control calls on members when it evaluates them
+        _refuse_python_control("a python-control interconnection")
 
     @property
     def channel_inputs(self) -> list[str]:
@@ -457,6 +468,11 @@ class DelaySystem(ct.InputOutputSystem):
                      f"'{self._core.name}'")
         return out + "\n" + "\n".join(lines)
 
+    def __call__(self, *args, **kwargs):
+        # control.nlsys(sys) takes the system as its update function and
+        # calls it as f(t, x, u, params)
+        _refuse_python_control("control.nlsys")
+
     # Arithmetic of python-control systems does not know about delays.
     def _no_arithmetic(self, other):
         raise TypeError("DelaySystem does not support arithmetic (*, +, -): "
@@ -464,6 +480,13 @@ class DelaySystem(ct.InputOutputSystem):
 
     __mul__ = __rmul__ = __add__ = __radd__ = __sub__ = __rsub__ = \
         _no_arithmetic
+
+
+def _refuse_python_control(what):
+    raise TypeError(
+        f"a DelaySystem cannot be used in {what}: python-control knows "
+        "nothing of its delay channels; build the diagram with "
+        "wavecontrol.interconnect (same arguments and signal names)")
 
 
 def _signal_count(arg, prefix, what):
@@ -604,14 +627,37 @@ def interconnect(syslist, connections=None, inplist=None, outlist=None,
             raise ValueError("check_unused is False, but either "
                              "ignore_inputs or ignore_outputs non-empty")
         extra = {}
-    sys1 = ct.interconnect(cores, connections, inplist, outlist,
-                           check_unused=check_unused, add_unused=add_unused,
-                           **extra, **kwargs)
-    if not chans:
+    if isinstance(connections, list) and not connections:
+        # python-control reads [] as a single empty connection
+        connections = ()
+    linear = all(isinstance(c, ct.StateSpace) for c in cores)
+    try:
+        sys1 = ct.interconnect(cores, connections, inplist, outlist,
+                               check_unused=check_unused,
+                               add_unused=add_unused, **extra, **kwargs)
+        exact = False
+    except (ct.ControlDimension, RuntimeError, ValueError) as err:
+        if not linear or (isinstance(err, RuntimeError)
+                          and "algebraic loop" not in str(err)):
+            raise
+        # python-control could not make the linear interconnection: no
+        # inputs (an autonomous loop whose inputs are all channels), or a
+        # loop of direct feedthroughs.  Lay it out with nonlinear stand-ins
+        # of the same signals and close it exactly below; an error of the
+        # user's (a bad signal name) is raised as python-control raised it.
+        try:
+            sys1 = ct.interconnect(
+                [_stand_in(c) for c in cores], connections, inplist,
+                outlist, check_unused=check_unused, add_unused=add_unused,
+                **extra, **kwargs)
+        except Exception:
+            raise err from None
+        exact = True
+    if not chans and not exact:
         return DelaySystem(sys1, [])
+    subs = [_same_name(c, m) for c, m in zip(cores, sys1.syslist)]
 
     # Append the channels: inputs w -> member w inputs, outputs z <- member z.
-    subs = sys1.syslist
     n_sub_in = sum(s.ninputs for s in subs)
     n_sub_out = sum(s.noutputs for s in subs)
     nd = len(chans)
@@ -630,6 +676,101 @@ def interconnect(syslist, connections=None, inplist=None, outlist=None,
     new.set_connect_map(sys1.connect_map.copy())
     new.set_input_map(np.hstack([sys1.input_map, W]))
     new.set_output_map(np.vstack([sys1.output_map, Z]))
-    if all(isinstance(s, ct.StateSpace) for s in subs):
-        new = ct.LinearICSystem(new, None)
+    if linear:
+        _loop_matrix(new)
+        try:
+            new = ct.LinearICSystem(new, None)
+        except (ct.ControlDimension, RuntimeError, ValueError) as err:
+            if isinstance(err, RuntimeError) and \
+                    "algebraic loop" not in str(err):
+                raise
+            new = _closed_linear(new)
     return DelaySystem(new, delays)
+
+
+def _closed_linear(ic):
+    """The exact state space of an interconnection of linear blocks,
+    loops of direct feedthrough included (where they are well posed).
+
+    With the members' stacked matrices (A, B, C, D), sub-inputs v and
+    sub-outputs q: v = M q + N u, q = C x + D v, so
+    q = (I - D M)^-1 (C x + D N u); the outputs are ``output_map @ [q; v]``.
+    """
+    blocks = ic.syslist
+    A = _block_diag([np.asarray(b.A, dtype=float) for b in blocks])
+    B = _block_diag([np.asarray(b.B, dtype=float) for b in blocks])
+    C = _block_diag([np.asarray(b.C, dtype=float) for b in blocks])
+    D = _block_diag([np.asarray(b.D, dtype=float) for b in blocks])
+    M = np.asarray(ic.connect_map, dtype=float)
+    N = np.asarray(ic.input_map, dtype=float)
+    O = np.asarray(ic.output_map, dtype=float)
+    L = _loop_matrix(ic, D, M)
+    Lx = np.linalg.solve(L, C)                     # q = Lx x + Lu u
+    Lu = np.linalg.solve(L, D @ N)
+    Vx, Vu = M @ Lx, M @ Lu + N                    # v = Vx x + Vu u
+    Ox, Ov = O[:, :D.shape[0]], O[:, D.shape[0]:]
+    if ic.ninputs == 0:
+        # python-control has no state space without inputs
+        Ac, Cc = A + B @ Vx, Ox @ Lx + Ov @ Vx
+        return ct.nlsys(lambda t, x, u, p: Ac @ x, lambda t, x, u, p: Cc @ x,
+                        inputs=0, outputs=ic.output_labels,
+                        states=ic.state_labels, name=ic.name, dt=ic.dt)
+    return ct.ss(A + B @ Vx, B @ Vu, Ox @ Lx + Ov @ Vx, Ox @ Lu + Ov @ Vu,
+                 inputs=ic.input_labels, outputs=ic.output_labels,
+                 states=ic.state_labels, name=ic.name, dt=ic.dt)
+
+
+def _loop_matrix(ic, D=None, M=None):
+    """I - D M of an interconnection of linear blocks (D: the members'
+    feedthroughs, M: the connections), or a ValueError naming the blocks
+    of an ill-posed algebraic loop (I - D M singular)."""
+    if D is None:
+        D = _block_diag([np.asarray(b.D, dtype=float) for b in ic.syslist])
+        M = np.asarray(ic.connect_map, dtype=float)
+    L = np.eye(D.shape[0]) - D @ M
+    if L.size and np.linalg.cond(L) > 1e12:
+        null = np.linalg.svd(L)[2][-1]
+        names = [b.name for b, o0 in zip(ic.syslist, ic.output_offset)
+                 if np.any(np.abs(null[o0:o0 + b.noutputs]) > 1e-8)]
+        raise ValueError(
+            f"ill-posed algebraic loop through {names}: the loop of direct "
+            "feedthroughs has gain 1 (I - D singular), so its signals are "
+            "not determined; add dynamics or change a gain in the loop")
+    return L
+
+
+def _block_diag(mats):
+    """Block-diagonal stack of dense matrices (any of them may be empty)."""
+    rows = sum(m.shape[0] for m in mats)
+    cols = sum(m.shape[1] for m in mats)
+    out = np.zeros((rows, cols))
+    r = c = 0
+    for m in mats:
+        out[r:r + m.shape[0], c:c + m.shape[1]] = m
+        r, c = r + m.shape[0], c + m.shape[1]
+    return out
+
+
+def _stand_in(core):
+    """A nonlinear system with the signals of a linear `core` (its maps
+    only serve to lay out an interconnection)."""
+    return ct.nlsys(None if core.nstates == 0 else
+                    (lambda t, x, u, p: np.zeros(core.nstates)),
+                    lambda t, x, u, p: np.zeros(core.noutputs),
+                    inputs=core.input_labels, outputs=core.output_labels,
+                    states=core.state_labels or None, name=core.name,
+                    dt=core.dt)
+
+
+def _same_name(core, member):
+    """The member of an interconnection for `core`: the core itself, or the
+    copy python-control made of it (a duplicate), or, for a stand-in, the
+    core under the stand-in's name."""
+    if isinstance(member, ct.StateSpace) or member is core:
+        return member
+    if type(member) is ct.NonlinearIOSystem and isinstance(core,
+                                                          ct.StateSpace):
+        if member.name == core.name:
+            return core
+        return core.copy(name=member.name)
+    return member
