@@ -342,12 +342,18 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                if t0 < b < t_end - end_tol] + [t_end]
     heapq.heapify(pending)
 
+    # whether t_end is a breakpoint: its output is then a right limit too
+    end_bp = [bool(nd) and any(abs(b - t_end) <= end_tol
+                               for b in breakpoints)]
+
     def push_jumps(tb, z_left, z_right):
         if track_jumps and nd:
             jtol = atol + rtol * np.maximum(np.abs(z_left), np.abs(z_right))
             for b in tb + tau[np.abs(z_right - z_left) > jtol]:
                 if b < t_end - end_tol:
                     heapq.heappush(pending, float(b))
+                elif b <= t_end + end_tol:
+                    end_bp[0] = True
 
     if nd:
         z_before = hist(np.full(nd, t0), np.full(nd, t0 - 1e-12 * max(
@@ -371,6 +377,10 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             # and send the jumps found there down their delay lines
             k1, yz = rhs_out(t, x, u_of_t(t), lookup(t, 0.0, h))
             nfev += 1
+            if ny and ip and timepts[ip - 1] == t and state_output_map is None:
+                # outputs at a breakpoint are right limits (as python-control's
+                # step responses: a delayed step is 1 from t0 + tau on)
+                Y[:, ip - 1] = yz[:ny]
             push_jumps(t, z_t, yz[ny:])
             z_t = yz[ny:]
             at_breakpoint = False
@@ -551,6 +561,10 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             if lands:
                 h = max(h, h_free)
             fac_max = 10.0
+    if success and end_bp[0] and ny and ip == m_total and \
+            timepts[-1] == t and state_output_map is None:
+        Y[:, ip - 1] = out(t, x, u_of_t(t), lookup(t, 0.0, h))[:ny]
+        nfev += 1
     return IntegrationResult(timepts[:ip].copy(), X[:, :ip], Y[:, :ip],
                              success, message, nsteps, nrej, nfev)
 
