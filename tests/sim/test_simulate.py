@@ -324,7 +324,7 @@ def test_simulate_rejects_bad_timepts_and_inputs():
         wc.simulate(sys, np.linspace(0, 1, 5), params=[1])
     with pytest.raises(TypeError, match="expected a python-control"):
         wc.simulate("not a system", np.linspace(0, 1, 5))
-    with pytest.raises(TypeError, match="initial_state must be numbers"):
+    with pytest.raises(TypeError, match="initial_state must be real numbers"):
         wc.simulate(sys, np.linspace(0, 1, 5), initial_state="one")
 
 

@@ -20,6 +20,8 @@ from typing import Sequence
 import numpy as np
 import control as ct
 
+from .arrays import real_array
+
 __all__ = ["DelaySystem", "delay", "interconnect"]
 
 #: Base names of the channel signals of a core (``w$[k]`` in, ``z$[k]`` out).
@@ -69,11 +71,7 @@ def check_delays(delays, *, dt=0, what="delays", allow_zero=False
     time (``dt`` > 0 or True): whole numbers of samples (rounded, within
     1e-9), >= 1 (>= 0 with `allow_zero`).  Errors name the offending entry.
     """
-    try:
-        arr = np.asarray(delays, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{what} must be a sequence of real numbers, "
-                        f"got {delays!r}") from None
+    arr = real_array(delays, what)
     if arr.ndim > 1:
         raise ValueError(f"{what} must be a scalar or a 1-D sequence (one "
                          f"delay per channel); got an array of shape "

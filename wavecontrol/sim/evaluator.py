@@ -144,8 +144,32 @@ def _interconnected_evaluator(sys, prms=None):
             if np.array_equal(new, ulist):
                 return ulist, y
             ulist = new
-        raise RuntimeError(f"algebraic loop detected in '{sys.name}': the "
-                           "static connections do not settle")
+        return _unsettled(t, x, uw, y, ulist)
+
+    def _unsettled(t, x, uw, y, ulist):
+        # off the hot path: say why the connections did not settle
+        if np.all(np.isfinite(y)) and np.all(np.isfinite(ulist)):
+            raise RuntimeError(f"algebraic loop detected in '{sys.name}': "
+                               "the static connections do not settle")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(uw))):
+            return ulist, y        # a step that blew up: the integrator
+        # resolve again, stopping at the first block whose output is not
+        # finite while its inputs are
+        ext = imap @ uw
+        ulist, y = ext, np.zeros(nsub_y)
+        for _ in range(passes):
+            for (rhs, out, xs, us, ys), s in zip(leaves, sys.syslist):
+                if np.all(np.isfinite(ulist[us])):
+                    yk = out(t, x[xs], ulist[us])
+                    if not np.all(np.isfinite(yk)):
+                        raise ValueError(
+                            f"the output function of block '{s.name}' in "
+                            f"'{sys.name}' returned a non-finite value at "
+                            f"t = {t:.6g} with finite states and inputs")
+                    y[ys] = yk
+            ulist = cmap @ y + ext
+        raise ValueError(f"a non-finite signal in '{sys.name}' at t = "
+                         f"{t:.6g} with finite states and inputs")
 
     def rhs_out(t, x, u, w, want_out=True):
         uw = np.concatenate([u, w])

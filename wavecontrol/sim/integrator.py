@@ -492,8 +492,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                 fac_max = 1.0
                 continue
             success = False
-            message = (f"solution is not finite at t = {t_new:.6g}: it "
-                       "blew up")
+            message = _not_finite_message(t, t_new, x, h, K, A, C)
             break
         if err > 1.0:
             h *= max(0.2, 0.9 * err ** (-1 / 5))
@@ -567,6 +566,19 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         nfev += 1
     return IntegrationResult(timepts[:ip].copy(), X[:, :ip], Y[:, :ip],
                              success, message, nsteps, nrej, nfev)
+
+
+def _not_finite_message(t, t_new, x, h, K, A, C):
+    """Why a step could not be made finite: the update function returned
+    a non-finite derivative at finite states (named, with the time), or the
+    solution itself blew up."""
+    for i in range(K.shape[0] - 1):
+        xi = x + h * (A[i, :i] @ K[:i])
+        if np.all(np.isfinite(xi)) and not np.all(np.isfinite(K[i])):
+            return (f"the core's update function returned a non-finite "
+                    f"derivative at t = {t + C[i] * h:.6g} with finite "
+                    "states and inputs (a NaN or an overflow in it)")
+    return f"solution is not finite at t = {t_new:.6g}: it blew up"
 
 
 def step_discrete(upd_out, nx, ny, delays, zhist0, u_seq, x0, times,

@@ -7,6 +7,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..core.arrays import real_array
 from .integrator import _NODES, _NODE_TO_COEF
 
 
@@ -14,7 +15,7 @@ from .integrator import _NODES, _NODE_TO_COEF
 # argument processing
 # --------------------------------------------------------------------------
 def _process_timepts(timepts, sys):
-    T = np.asarray(timepts, dtype=float)
+    T = real_array(timepts, "timepts")
     if T.ndim != 1 or T.size < 2:
         raise ValueError("timepts must be a 1-D array of at least two "
                          f"increasing times; got shape {T.shape}")
@@ -35,10 +36,14 @@ def _checked(fn, n, what, needed):
     """fn(t) as an array of n values, or an error naming `what` and what
     was `needed` (e.g. "'sys' has 2 inputs")."""
     def call(t):
-        v = np.asarray(fn(t), dtype=float).reshape(-1)
+        raw = fn(t)
+        v = real_array(raw, f"{what}(t) at t = {t:.6g}").reshape(-1)
         if v.size != n:
             raise ValueError(f"{what}(t) returned {v.size} values; "
                              f"{needed}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{what}(t) returned a non-finite value at "
+                             f"t = {t:.6g}: {v}")
         return v
     return call
 
@@ -54,7 +59,7 @@ def _process_inputs(inputs, T, nu, name) -> tuple[Callable, np.ndarray]:
     if isinstance(inputs, (list, tuple)) and nu > 1 and len(inputs) == nu:
         rows = []
         for i, v in enumerate(inputs):
-            v = np.asarray(v, dtype=float)
+            v = real_array(v, f"inputs[{i}]")
             if v.ndim == 0:
                 rows.append(np.full(T.size, float(v)))
             elif v.shape == (T.size,):
@@ -65,7 +70,7 @@ def _process_inputs(inputs, T, nu, name) -> tuple[Callable, np.ndarray]:
                                  f"shape {v.shape}")
         U = np.array(rows)
     else:
-        U = np.asarray(inputs, dtype=float)
+        U = real_array(inputs, "inputs")
         if U.ndim == 0:
             U = np.full((nu, T.size), float(U))
         elif U.ndim == 1 and nu == 1 and U.size == T.size:
@@ -100,13 +105,10 @@ def _process_inputs(inputs, T, nu, name) -> tuple[Callable, np.ndarray]:
 def _state_vector(v, n, what, unit="states"):
     """`v` as n values: a scalar (broadcast), n values, or a list of
     per-block vectors (concatenated, as python-control takes them)."""
-    try:
-        if isinstance(v, (list, tuple)):
-            v = np.concatenate([np.asarray(e, dtype=float).reshape(-1)
-                                for e in v]) if len(v) else np.empty(0)
-        v = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{what} must be numbers; got {v!r}") from None
+    if isinstance(v, (list, tuple)) and any(np.ndim(e) for e in v
+                                             if not isinstance(e, str)):
+        v = np.concatenate([real_array(e, what).reshape(-1) for e in v])
+    v = real_array(v, what)
     if v.ndim == 0:
         v = np.full(n, float(v))
     v = v.reshape(-1)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import control as ct
 
+from ..core.arrays import positive_float, positive_int, real_array
 from ..core.delaysys import DelaySystem, _as_iosystem
 from .evaluator import core_evaluator
 from .history import ChannelHistory
@@ -128,6 +129,11 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
 
     Notes
     -----
+    Outputs at a breakpoint are right limits, as python-control's and
+    MATLAB's step responses are right-continuous: a step delayed by tau is
+    1 from t0 + tau on, and an output that jumps there (a delayed input,
+    a neutral system's waves) is returned with its value after the jump.
+
     Dormand-Prince 5(4) with its quartic continuous extension; the delay
     lines are held as dense piecewise quartics, read vectorised at every
     stage, so the error control sees the delayed values, and each piece is
@@ -170,11 +176,14 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     if breakpoints not in ("auto", "none"):
         raise ValueError(f"breakpoints must be 'auto' or 'none'; got "
                          f"{breakpoints!r}")
-    for nm, v in (("rtol", rtol), ("atol", atol)):
-        if not (np.isfinite(v) and v > 0):
-            raise ValueError(f"{nm} must be finite and > 0; got {v}")
-    if not max_step > 0:
-        raise ValueError(f"max_step must be > 0; got {max_step}")
+    rtol, atol = positive_float(rtol, "rtol"), positive_float(atol, "atol")
+    max_step = positive_float(max_step, "max_step", allow_inf=True)
+    max_abs = positive_float(max_abs, "max_abs", allow_inf=True)
+    if first_step is not None:
+        first_step = positive_float(first_step, "first_step")
+    max_steps = positive_int(max_steps, "max_steps")
+    max_breakpoints = positive_int(max_breakpoints, "max_breakpoints",
+                                   minimum=0)
     if params is not None and not isinstance(params, dict):
         raise TypeError("params must be a dict of parameter values")
     T = _process_timepts(timepts, sys)
@@ -206,7 +215,7 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
                          f"'{sys.name}' has {nd} channels")
         z_const = False
     else:
-        zc = np.asarray(channel_history, dtype=float)
+        zc = real_array(channel_history, "channel_history")
         zc = np.full(nd, float(zc)) if zc.ndim == 0 else zc.reshape(-1)
         if zc.size != nd:
             raise ValueError(f"channel_history has {zc.size} values; "
@@ -232,10 +241,7 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
         Tout = T[:X.shape[1]]
     else:
         if fixed_step is not None:
-            fixed_step = float(fixed_step)
-            if not (np.isfinite(fixed_step) and fixed_step > 0):
-                raise ValueError(f"fixed_step must be finite and > 0; got "
-                                 f"{fixed_step}")
+            fixed_step = positive_float(fixed_step, "fixed_step")
             if nd and fixed_step > tau.min() * (1 + 1e-12):
                 raise ValueError(
                     f"fixed_step = {fixed_step:g} exceeds the smallest delay "

@@ -1,0 +1,92 @@
+"""simulate's argument checks: each bad argument is refused with an error
+that names it (strings, complex numbers, wrong types, non-finite values
+returned by the user's callables)."""
+
+import numpy as np
+import pytest
+import control as ct
+
+import wavecontrol as wc
+
+
+def _sys():
+    P = ct.nlsys(lambda t, x, u, p: -x + u[0] + 0 * u[1],
+                 lambda t, x, u, p: x, inputs=["u", "v"], outputs="y",
+                 states=1, name="P")
+    return wc.interconnect([P, wc.delay(0.5, inputs="y", outputs="v")],
+                           inplist="u", outlist="y", inputs="u", outputs="y")
+
+
+T = np.linspace(0, 1, 5)
+
+
+@pytest.mark.parametrize("kw,exc,match", [
+    (dict(rtol="1e-6"), TypeError, "rtol must be a real number"),
+    (dict(rtol=[1e-6]), TypeError, "rtol must be a real number"),
+    (dict(rtol=0.0), ValueError, "rtol must be finite and > 0"),
+    (dict(atol=np.nan), ValueError, "atol must be finite and > 0"),
+    (dict(max_steps="10"), TypeError, "max_steps must be an integer"),
+    (dict(max_steps=0), ValueError, "max_steps must be >= 1"),
+    (dict(max_steps=2.5), TypeError, "max_steps must be an integer"),
+    (dict(max_breakpoints=-1), ValueError, "max_breakpoints must be >= 0"),
+    (dict(max_step=-1.0), ValueError, "max_step must be > 0"),
+    (dict(first_step=0.0), ValueError, "first_step must be finite and > 0"),
+    (dict(fixed_step="0.1"), TypeError, "fixed_step must be a real number"),
+    (dict(max_abs=True), TypeError, "max_abs must be a real number"),
+    (dict(inputs="1.0"), TypeError, "inputs must be real numbers"),
+    (dict(inputs=np.ones(5) * 1j), TypeError, "inputs must be real"),
+    (dict(initial_state=1 + 1j), TypeError, "initial_state must be real"),
+    (dict(initial_state="0"), TypeError, "initial_state must be real"),
+    (dict(history=["a"]), TypeError, "history must be real numbers"),
+    (dict(channel_history="0"), TypeError, "channel_history must be real"),
+])
+def test_bad_arguments_are_named(kw, exc, match):
+    with pytest.raises(exc, match=match):
+        wc.simulate(_sys(), T, **{"inputs": 0.0, **kw})
+
+
+def test_string_and_complex_time_points_are_refused():
+    with pytest.raises(TypeError, match="timepts must be real numbers"):
+        wc.simulate(_sys(), ["0", "1"])
+    with pytest.raises(TypeError, match="timepts must be real"):
+        wc.simulate(_sys(), T + 0j)
+
+
+def test_complex_delays_are_refused():
+    with pytest.raises(TypeError, match="must be real; got complex"):
+        wc.delay(0.5 + 0j)
+
+
+def test_callables_returning_nan_are_named_with_the_time():
+    def u(t):
+        return np.nan if t > 0.5 else 0.0
+    with pytest.raises(ValueError, match=r"inputs\(t\) returned a non-finite"
+                       r" value at t = 0\.75"):
+        wc.simulate(_sys(), T, inputs=u)
+    with pytest.raises(ValueError, match=r"history\(t\) returned a non-fin"):
+        wc.simulate(_sys(), T, history=lambda t: np.nan if t < -0.2 else 0.)
+    with pytest.raises(TypeError, match=r"inputs\(t\) at t = 0 must be real"):
+        wc.simulate(_sys(), T, inputs=lambda t: "x")
+
+
+def test_update_function_returning_nan_is_named():
+    P = ct.nlsys(lambda t, x, u, p: -x + u if t < 0.3 else np.array([np.nan]),
+                 lambda t, x, u, p: x, inputs="v", outputs="y", states=1,
+                 name="P")
+    sys = wc.interconnect([P, wc.delay(0.5, inputs="y", outputs="v")],
+                          outlist="y", outputs="y")
+    r = wc.simulate(sys, T, history=1.0)
+    assert not r.success
+    assert "update function returned a non-finite derivative at t = 0.3" \
+        in r.message
+
+
+def test_nan_inside_an_interconnection_names_the_block():
+    # not "algebraic loop detected"
+    G = ct.nlsys(None, lambda t, x, u, p: np.nan if t > 0.4 else u,
+                 inputs="y", outputs="g", name="G")
+    P = ct.nlsys(lambda t, x, u, p: -x + u, lambda t, x, u, p: x,
+                 inputs="g", outputs="y", states=1, name="P")
+    sys = wc.interconnect([P, G], inplist=[], outlist="y", outputs="y")
+    with pytest.raises(ValueError, match="output function of block 'G'"):
+        wc.simulate(sys, T, initial_state=1.0)

@@ -1,0 +1,66 @@
+"""Argument checks shared by the public functions: real arrays (no
+strings, no complex numbers, no objects), positive numbers and counts,
+each error naming the argument and what it got."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+__all__: list[str] = []
+
+
+def real_array(value, what: str) -> np.ndarray:
+    """`value` as a float array, or a TypeError naming `what`: strings,
+    complex numbers and non-numeric objects are refused (numpy would
+    convert '1.5', and drop an imaginary part with only a warning)."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{what} must be real numbers; got {value!r}") \
+            from None
+    if arr.dtype.kind == "c":
+        raise TypeError(f"{what} must be real; got complex values "
+                        f"{_short(value)} (take .real if that is meant)")
+    if arr.dtype.kind in "biuf":
+        return arr.astype(float, copy=False)
+    if arr.dtype.kind == "O":
+        try:
+            if any(isinstance(e, (str, bytes, complex, np.complexfloating))
+                   for e in arr.reshape(-1)):
+                raise TypeError
+            return arr.astype(float)
+        except (TypeError, ValueError):
+            pass
+    raise TypeError(f"{what} must be real numbers; got {_short(value)}")
+
+
+def positive_float(value, what: str, *, allow_inf: bool = False) -> float:
+    """A real number > 0 (finite unless `allow_inf`), or an error naming
+    `what`."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, numbers.Real):
+        raise TypeError(f"{what} must be a real number > 0; got "
+                        f"{_short(value)}")
+    v = float(value)
+    if not (v > 0 and (allow_inf or np.isfinite(v))):
+        raise ValueError(f"{what} must be {'' if allow_inf else 'finite and '}"
+                         f"> 0; got {value!r}")
+    return v
+
+
+def positive_int(value, what: str, *, minimum: int = 1) -> int:
+    """A whole number >= `minimum`, or an error naming `what`."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, numbers.Integral):
+        raise TypeError(f"{what} must be an integer >= {minimum}; got "
+                        f"{_short(value)}")
+    if value < minimum:
+        raise ValueError(f"{what} must be >= {minimum}; got {value}")
+    return int(value)
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
