@@ -81,6 +81,22 @@ def _layer(mod):
     raise AssertionError(f"module {mod!r} is in no layer")
 
 
+def test_every_import_of_the_package_resolves():
+    # an import of a module that is no longer there (a function-level one
+    # would fail only when called)
+    mods = _modules()
+    missing = []
+    for mod, path in mods.items():
+        if path.suffix != ".py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                names = _resolve(mod, path.name == "__init__.py", node)
+                if names and not any(n in mods for n in names):
+                    missing.append((mod, names[0]))
+    assert not missing, f"imports of missing modules: {missing}"
+
+
 def test_graph_sees_function_level_imports():
     # the checker itself: an import inside a function counts
     g = _graph()

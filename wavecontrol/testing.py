@@ -9,6 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .contraction import contraction_rate
+from .linear import allmargin, characteristic_roots
+from .networks import agreement_error
+
 __all__ = ["assert_stable", "assert_agreement",
            "assert_delay_margin_at_least", "assert_contracting"]
 
@@ -34,7 +38,6 @@ def assert_stable(sys, *, margin: float = 0.0, allow_structural: bool = False,
     search region was not guaranteed complete.
     """
     __tracebackhide__ = True
-    from .linear.roots import characteristic_roots
     r = characteristic_roots(sys, xeq=xeq, ueq=ueq, params=params)
     roots = np.asarray(r.roots)
     keep = ~np.asarray(r.structural, dtype=bool) if allow_structural else \
@@ -77,7 +80,6 @@ def assert_agreement(response, tol: float, after: float | None = None, *,
         As for `wavecontrol.agreement_error`.
     """
     __tracebackhide__ = True
-    from .networks.agreement import agreement_error
     tol = float(tol)
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be finite and > 0; got {tol}")
@@ -122,7 +124,6 @@ def assert_delay_margin_at_least(L, tau: float, **kwargs) -> None:
     meaning); an unstable closed loop fails whatever its margins.
     """
     __tracebackhide__ = True
-    from .linear.frequency import allmargin
     tau = float(tau)
     if not (np.isfinite(tau) and tau >= 0):
         raise ValueError(f"tau must be finite and >= 0; got {tau}")
@@ -161,7 +162,6 @@ def assert_contracting(sys_or_f, points, metric=None, *, rate: float = 0.0,
     Checked on the points (or samples of a box), not proven between them.
     """
     __tracebackhide__ = True
-    from .contraction.rates import contraction_rate
     r = contraction_rate(sys_or_f, points, metric, **kwargs)
     if r.rate < -rate:
         return

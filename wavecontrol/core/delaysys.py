@@ -274,7 +274,7 @@ class DelaySystem(ct.InputOutputSystem):
         states, and not on time unless b is listed in `time_blocks`.
         Needs `entry_map` and no external inputs.  `simulate` then lets
         the time-invariant blocks that receive a kink t0 + tau_k within a
-        step take sub-steps at it (see `wavecontrol.kinks`; the others
+        step take sub-steps at it (see `wavecontrol.sim.kinks`; the others
         step over theirs), and checks the declaration at t0.
 
     Attributes

@@ -152,7 +152,7 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     Runge-Kutta step has a local error O(h^2) that its estimate
     underrates.  Blocks of states that interact only through the delay
     lines (declared ``state_blocks``) take sub-steps at their first-level
-    kinks t0 + tau_k instead (see `wavecontrol.kinks`), and at the second
+    kinks t0 + tau_k instead (see `wavecontrol.sim.kinks`), and at the second
     level t0 + tau_j + tau_k too when the history jumps at t0 (the first
     level then being jumps); the higher levels, smoother, are left to the
     step control.
