@@ -34,8 +34,8 @@ for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np                      # noqa: E402  (after the env setup)
 from scipy.special import lambertw      # noqa: E402
 
-from wavecontrol.linear.lft import LinearDelaySystem   # noqa: E402
-from wavecontrol.linear.roots import characteristic_roots  # noqa: E402
+from wavecontrol.linear.system import LinearDelaySystem  # noqa: E402
+from wavecontrol.linear.spectrum import characteristic_roots  # noqa: E402
 
 
 def consensus(Adj, k, delays):

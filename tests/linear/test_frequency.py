@@ -6,7 +6,7 @@ import control as ct
 from scipy.optimize import brentq
 
 import wavecontrol as wc
-from wavecontrol.linear.lft import LinearDelaySystem, delayss
+from wavecontrol.linear.system import LinearDelaySystem, delayss
 from wavecontrol.linear.frequency import (frequency_response, allmargin,
                                    stability_margins, AllMargins)
 

@@ -7,10 +7,11 @@ import pytest
 import control as ct
 
 import wavecontrol as wc
-from wavecontrol.linear.lft import LinearDelaySystem, delayss, linearize
+from wavecontrol.linear.system import LinearDelaySystem, delayss
+from wavecontrol.linear.linearize import linearize
 from wavecontrol.linear.frequency import frequency_response
 from wavecontrol.linear.pade import pade, thiran
-from wavecontrol.linear.roots import characteristic_roots
+from wavecontrol.linear.spectrum import characteristic_roots
 
 
 def loop():

@@ -8,7 +8,7 @@ import control as ct
 from scipy.special import lambertw
 
 import wavecontrol as wc
-from wavecontrol.linear.lft import delayss
+from wavecontrol.linear.system import delayss
 from wavecontrol.testing import (assert_agreement, assert_contracting,
                                  assert_delay_margin_at_least, assert_stable)
 

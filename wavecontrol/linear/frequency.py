@@ -12,7 +12,7 @@ and friends take them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 import numpy as np
@@ -20,6 +20,7 @@ import scipy.optimize as opt
 import control as ct
 
 from .lft import _LFT, _lft_data, _check_kwargs
+from .spectrum import _abscissa_lft
 
 __all__ = ["frequency_response", "allmargin", "stability_margins",
            "AllMargins"]
@@ -314,7 +315,6 @@ def _search_grid(lft, lim):
 
 def _feedback_lft(lft: _LFT) -> _LFT:
     """Negative unity feedback u = -y (autonomous closed loop)."""
-    from dataclasses import replace
     M = np.eye(lft.ny) + lft.D11
     if np.linalg.cond(M) > 1e12:
         raise ValueError("the feedback loop is algebraically ill-posed "
@@ -445,7 +445,7 @@ def allmargin(L, *, omega_limits=None, xeq=None, ueq=None, params=None,
     reported.  Delay margins are meaningful when the loop is stable; a
     negative phase margin gives the delay (PM + 360)/omega.  `stable` comes
     from the closed loop's characteristic roots
-    (`wavecontrol.roots.characteristic_roots`), not from a Nyquist count.
+    (`wavecontrol.characteristic_roots`), not from a Nyquist count.
     """
     _check_kwargs(kwargs, "allmargin")
     lft = _siso_lft(L, "allmargin", xeq, ueq, params)
@@ -460,7 +460,6 @@ def allmargin(L, *, omega_limits=None, xeq=None, ueq=None, params=None,
         dm = np.remainder(np.deg2rad(pm), 2 * np.pi) / wgc
     if lft.dt:
         dm = dm / lft.dt
-    from .roots import _abscissa_lft
     alpha = _abscissa_lft(_feedback_lft(lft))
     resp = ct.FrequencyResponseData(
         L_of_w(grid)[None, None, :], grid, dt=lft.dt if lft.dt else 0,

@@ -1,13 +1,13 @@
-"""Tests for wavecontrol.linear.lft: LinearDelaySystem, delayss, linearize and
-find_operating_point."""
+"""Tests for wavecontrol.linear.system: LinearDelaySystem and delayss."""
 
 import numpy as np
 import pytest
 import control as ct
 
 import wavecontrol as wc
-from wavecontrol.linear.lft import (LinearDelaySystem, delayss, linearize,
-                                find_operating_point, _lft_data)
+from wavecontrol.linear.system import LinearDelaySystem, delayss
+from wavecontrol.linear.linearize import linearize, find_operating_point
+from dde_models import lti_with_input_delay
 
 
 def _direct_dde_tf(s, A, B, C, D, terms):
@@ -60,19 +60,11 @@ def test_constructor_from_core_and_copy_semantics():
     assert sys.input_labels == ["u"] and sys.output_labels == ["y"]
     assert core.input_labels == ["u", "w"]        # user's core untouched
     # a LinearICSystem core is kept exact
-    blk = ct.ss([[-2.]], [[1.]], [[1.]], [[0.]], inputs="e", outputs="v",
-                name="blk")
-    ds = wc.interconnect([blk, wc.delay(0.25, inputs=["v"], outputs=["vd"],
-                                        name="D")],
-                         inplist=["e"], outlist=["D.vd"], name="ic")
+    ds = lti_with_input_delay()
     lin = linearize(ds, [0.])
     w = np.array([0.1, 1.0, 7.0])
     np.testing.assert_allclose(lin(1j * w), np.exp(-0.25j * w) / (1j * w + 2),
                                rtol=1e-12)
-    # and the LFT data of the DelaySystem itself (no copy needed)
-    lft = _lft_data(ds)
-    np.testing.assert_allclose(lft.transfer(1j * w)[:, 0, 0],
-                               np.exp(-0.25j * w) / (1j * w + 2), rtol=1e-12)
 
 
 def test_from_lti_input_and_output_delays():
@@ -179,112 +171,6 @@ def test_from_matrices_errors():
         np.eye(1), None, [[1.]], None, [[1.]], D22=[[0.5]], delays=[1.])
     with pytest.raises(ValueError, match="neutral"):
         neutral.to_dde()
-
-
-# ------------------------------------------------------- linearisation
-
-def _cubic_delay_system():
-    """x' = -x^3 + u + 0.5 w, y = x, z = sin(x)  (w = z delayed)."""
-    core = ct.nlsys(lambda t, x, u, p: -x ** 3 + u[0] + 0.5 * u[1],
-                    lambda t, x, u, p: np.array([x[0], np.sin(x[0])]),
-                    inputs=["u", "w"], outputs=["y", "z"], states=["x"],
-                    name="cubic")
-    return wc.DelaySystem(core, [0.3])
-
-
-def test_linearize_nonlinear_delay_system_at_operating_point():
-    sys = _cubic_delay_system()
-    op = find_operating_point(sys, [1.0], [1.0])
-    x = op.states[0]
-    # steady state: -x^3 + 1 + 0.5 sin x = 0 (independent check by brentq)
-    from scipy.optimize import brentq
-    xs = brentq(lambda v: -v ** 3 + 1 + 0.5 * np.sin(v), 0, 2)
-    assert abs(x - xs) < 1e-10
-    lin = linearize(sys, op)                     # an OperatingPoint
-    assert isinstance(lin, LinearDelaySystem)
-    np.testing.assert_allclose(lin.A, [[-3 * xs ** 2]], rtol=1e-5)
-    np.testing.assert_allclose(lin.B1, [[1.]], rtol=1e-6)
-    np.testing.assert_allclose(lin.B2, [[0.5]], rtol=1e-6)
-    np.testing.assert_allclose(lin.C2, [[np.cos(xs)]], rtol=1e-5)
-    np.testing.assert_array_equal(lin.delays, [0.3])
-    lin2 = linearize(sys, op.states, op.inputs)
-    np.testing.assert_allclose(lin2.A, lin.A)
-    assert lin.name.endswith("$linearized")
-
-
-def test_linearize_solves_channel_loop_d22():
-    """z = 0.5 w + x^2 with w = z at steady state: w = 2 x^2."""
-    core = ct.nlsys(lambda t, x, u, p: -x + u[1] * x,
-                    lambda t, x, u, p: np.array([x[0],
-                                                 0.5 * u[1] + x[0] ** 2]),
-                    inputs=["u", "w"], outputs=["y", "z"], states=1)
-    sys = wc.DelaySystem(core, [1.0])
-    xe = 0.4
-    lin = linearize(sys, [xe])
-    we = 2 * xe ** 2
-    np.testing.assert_allclose(lin.A, [[-1 + we]], rtol=1e-5)
-    np.testing.assert_allclose(lin.B2, [[xe]], rtol=1e-5)
-    np.testing.assert_allclose(lin.C2, [[2 * xe]], rtol=1e-5)
-    np.testing.assert_allclose(lin.D22, [[0.5]], rtol=1e-5)
-    assert lin.is_neutral
-
-
-def test_linearize_plain_system_is_control_linearize():
-    sys = ct.nlsys(lambda t, x, u, p: [-x[0] ** 3 + u[0]],
-                   lambda t, x, u, p: x, states=1, inputs=1, outputs=1)
-    lin = linearize(sys, [2.0], [8.0])
-    ref = ct.linearize(sys, [2.0], [8.0])
-    assert isinstance(lin, ct.StateSpace)
-    np.testing.assert_allclose(lin.A, ref.A)
-    op = ct.find_operating_point(sys, [1.5], [8.0])
-    np.testing.assert_allclose(linearize(sys, op).A, [[-12.]], rtol=1e-5)
-
-
-def test_linearize_errors():
-    sys = _cubic_delay_system()
-    with pytest.raises(ValueError, match="xeq has 2 entries"):
-        linearize(sys, [1., 2.])
-    with pytest.raises(ValueError, match="ueq has 3 entries"):
-        linearize(sys, [1.], [1., 2., 3.])
-    with pytest.raises(TypeError, match="unexpected keyword"):
-        linearize(sys, [1.], bogus=1)
-    with pytest.raises(TypeError, match="DelaySystem or a python-control"):
-        linearize(np.eye(2), [1.])
-    with pytest.raises(ValueError, match="required"):
-        linearize(sys, None)
-    from control.nlsys import OperatingPoint
-    with pytest.raises(ValueError, match="no states"):
-        linearize(sys, OperatingPoint(None, None))
-    with pytest.raises(ValueError, match="non-linear core"):
-        _lft_data(sys)
-
-
-def test_find_operating_point_closes_channels_by_identity():
-    # x' = -x + w + u, z = 0.5 w + x: at steady state w = 2x, x' = x + u
-    core = ct.ss([[-1.]], [[1., 1.]], [[1.], [1.]], [[0., 0.], [0., 0.5]],
-                 inputs=["u", "w"], outputs=["y", "z"])
-    sys = LinearDelaySystem(core, [0.7])
-    op = find_operating_point(sys, [0.3], [2.0], return_outputs=True)
-    np.testing.assert_allclose(op.states, [-2.0], atol=1e-10)
-    np.testing.assert_allclose(op.outputs, [-2.0], atol=1e-10)
-    xe, ue, ye = op                                # unpacks like control's
-    # fixed output, free input
-    op2 = find_operating_point(sys, [0.], [0.], y0=[3.0], iu=[])
-    np.testing.assert_allclose(op2.inputs, [-3.0], atol=1e-9)
-    # the paper's two-mass example: equilibrium at the origin
-    from models import two_mass_pd
-    pd = two_mass_pd(5.0)
-    op3 = find_operating_point(pd, [0.1, -0.2, 0.3, 0.05])
-    np.testing.assert_allclose(op3.states, 0, atol=1e-9)
-    # plain system
-    plain = ct.nlsys(lambda t, x, u, p: -x + u, None, states=1, inputs=1,
-                     outputs=1)
-    np.testing.assert_allclose(find_operating_point(plain, 0., 2.).states,
-                               [2.0])
-    with pytest.raises(TypeError, match="unrecognized keyword"):
-        find_operating_point(sys, [0.], [0.], bogus=3)
-    with pytest.raises(TypeError, match="DelaySystem or a python-control"):
-        find_operating_point([1, 2], [0.])
 
 
 def test_discrete_time_lft():

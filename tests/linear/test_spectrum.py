@@ -1,55 +1,18 @@
-"""Tests for wavecontrol.linear.roots: characteristic roots, stability, delay margin
-and stability charts, against closed forms (Lambert W, Hayes), numpy/scipy
-root finders and an independent RK4 simulation."""
+"""Tests for wavecontrol.linear.spectrum: characteristic roots and stability,
+against closed forms (Lambert W), numpy/scipy root finders and an
+independent RK4 simulation."""
 
 
 import numpy as np
 import pytest
 import control as ct
-from scipy.optimize import brentq
-from scipy.special import lambertw
 
-import wavecontrol as wc
-from wavecontrol.linear.lft import LinearDelaySystem, delayss
-from wavecontrol.linear.roots import (characteristic_roots, spectral_abscissa,
-                               is_stable, delay_margin, stability_chart,
-                               CharacteristicRoots, DelayMargin)
-
-
-# ------------------------------------------------------------------ models
-
-def scalar(a, b, tau):
-    """x' = a x + b x(t - tau)."""
-    return delayss([[a]], delayterms=[(tau, [[b]])], name="scalar")
-
-
-def chain_adjacency(n):
-    Adj = np.zeros((n, n))
-    for i in range(n - 1):
-        Adj[i, i + 1] = Adj[i + 1, i] = 1
-    return Adj
-
-
-def paper_consensus(Adj, k, delays):
-    """x_i' = sum_j k (x_j(t - T_ji) - x_i(t)): neighbours delayed, own state
-    not; one channel per directed edge j -> i (paper, Section 3.1)."""
-    n = Adj.shape[0]
-    edges = [(i, j) for i in range(n) for j in range(n) if Adj[i, j]]
-    B2 = np.zeros((n, len(edges)))
-    C2 = np.zeros((len(edges), n))
-    for c, (i, j) in enumerate(edges):
-        B2[i, c] = k
-        C2[c, j] = 1.0
-    return LinearDelaySystem.from_matrices(
-        -k * np.diag(Adj.sum(1)), None, B2, np.eye(n), C2, delays=delays,
-        name="consensus")
-
-
-def lambert_roots(a, b, tau, real_min, kmax=400):
-    k = np.arange(-kmax, kmax + 1)
-    r = a + lambertw(b * tau * np.exp(-a * tau), k) / tau
-    r = np.unique(np.round(r, 13))
-    return r[r.real >= real_min]
+from wavecontrol.linear.system import LinearDelaySystem, delayss
+from wavecontrol.linear.spectrum import (characteristic_roots,
+                                         spectral_abscissa, is_stable,
+                                         CharacteristicRoots)
+from wavecontrol.linear.margin import delay_margin
+from dde_models import scalar, chain_adjacency, paper_consensus, lambert_roots
 
 
 # ---------------------------------------------------------- Lambert W
@@ -152,100 +115,6 @@ def test_consensus_all_delayed_structural_root_and_critical_delay():
     # just beyond the margin: a pair in the right half plane
     r2 = characteristic_roots(sys_.scaled(dm.factor * 1.01))
     assert not r2.stable_except_structural
-
-
-def test_paper_consensus_stable_for_every_scaling():
-    rng = np.random.default_rng(1)
-    Adj = chain_adjacency(6)
-    tau = 0.5 + 0.1 * rng.uniform(-1, 1, int(Adj.sum()))
-    net = paper_consensus(Adj, 5.0, tau)
-    dm = delay_margin(net)
-    assert dm.factor == np.inf and dm.bound == np.inf
-    assert "delay-independent" in dm.method and dm.n_structural == 1
-    for s in [0.2, 1.0, 2.0]:
-        r = characteristic_roots(net.scaled(s), num=8)
-        assert r.n_structural == 1 and r.stable_except_structural
-        assert not r.stable                    # the agreement mode
-        assert abs(r.roots[0]) < 1e-12 and r.structural[0]
-
-
-# ---------------------------------------------------------- delay margin
-
-@pytest.mark.parametrize("a", [0.5, 1.0, 3.0])
-def test_delay_margin_scalar_pi_over_2a(a):
-    dm = delay_margin(scalar(0.0, -a, 1.0))
-    assert isinstance(dm, DelayMargin)
-    assert abs(dm.delay - np.pi / (2 * a)) < 1e-8
-    assert abs(dm.factor - np.pi / (2 * a)) < 1e-8
-    assert dm.frequency == pytest.approx(a, rel=1e-10)
-    dm2 = delay_margin(scalar(0.0, -a, 0.25))       # factor scales delays
-    assert abs(dm2.factor - np.pi / (2 * a) / 0.25) < 1e-8
-    np.testing.assert_allclose(dm2.critical_delays, [np.pi / (2 * a)])
-    assert "DelayMargin" in repr(dm)
-
-
-def hayes_b(a):
-    """Hayes (1950): for lambda = a + b e^{-lambda} (tau = 1), a < 1, the
-    stability boundary b < -a is b = -sqrt(a^2 + xi^2), xi = a tan xi."""
-    if a == 0:
-        xi = np.pi / 2
-    elif a < 0:
-        xi = brentq(lambda x: a * np.sin(x) - x * np.cos(x), np.pi / 2 + 1e-12,
-                    np.pi - 1e-12)
-    else:
-        xi = brentq(lambda x: a * np.sin(x) - x * np.cos(x), 1e-9,
-                    np.pi / 2 - 1e-12)
-    return -np.sqrt(a * a + xi * xi)
-
-
-@pytest.mark.parametrize("a, b", [(-2.0, -3.0), (-0.5, -1.2), (0.0, -2.0),
-                                  (0.4, -1.5), (0.8, -3.0)])
-def test_hayes_region_boundary(a, b):
-    """The critical delay tau* puts (a tau*, b tau*) on Hayes' boundary."""
-    dm = delay_margin(scalar(a, b, 1.0))
-    t = dm.delay
-    assert b * t == pytest.approx(hayes_b(a * t), rel=1e-9)
-    # inside / outside the region, by characteristic roots
-    assert is_stable(scalar(a, b, 0.98 * t))
-    assert not is_stable(scalar(a, b, 1.02 * t))
-
-
-def test_hayes_region_points():
-    # a >= 1 (tau = 1) or b >= -a: unstable for every delay
-    assert not is_stable(scalar(1.2, -5.0, 1.0))
-    assert not is_stable(scalar(-1.0, 1.1, 1.0))
-    # |b| <= -a: delay-independent stability
-    dm = delay_margin(scalar(-2.0, 1.5, 1.0))
-    assert dm.factor == np.inf and dm.bound == np.inf
-    dm0 = delay_margin(scalar(0.5, 0.0 + 0.2, 1.0))      # unstable at 0
-    assert dm0.factor == 0.0
-
-
-def test_delay_margin_two_commensurate_delays():
-    """x' = -b1 x(t - s) - b2 x(t - 2 s): crossing where z = e^{-j w s}
-    solves b2 z^2 + b1 z + j w = 0 with |z| = 1 (numpy.roots)."""
-    b1, b2 = 1.0, 0.6
-
-    def g(w):
-        z = np.roots([b2, b1, 1j * w])
-        return np.min(np.abs(z)) - 1.0
-    ws = np.linspace(0.01, 3, 3000)
-    vals = np.array([g(w) for w in ws])
-    cands = []
-    for i in np.flatnonzero(np.sign(vals[1:]) != np.sign(vals[:-1])):
-        w = brentq(g, ws[i], ws[i + 1], xtol=1e-15)
-        z = np.roots([b2, b1, 1j * w])
-        z = z[np.argmin(np.abs(np.abs(z) - 1))]
-        s = (-np.angle(z)) % (2 * np.pi) / w
-        cands.append((s, w))
-    s_ref, w_ref = min(cands)
-    sysd = delayss([[0.]], delayterms=[(1.0, [[-b1]]), (2.0, [[-b2]])])
-    dm = delay_margin(sysd)
-    assert dm.delay is None and dm.bound == 10.0
-    assert dm.factor == pytest.approx(s_ref, rel=1e-9)
-    assert dm.frequency == pytest.approx(w_ref, rel=1e-9)
-    np.testing.assert_allclose(dm.critical_delays, [s_ref, 2 * s_ref],
-                               rtol=1e-9)
 
 
 # ---------------------------------------------------------- two-mass PD
@@ -401,38 +270,6 @@ def test_neutral_not_strongly_stable():
     assert delay_margin(neut).factor == 0.0
 
 
-# ---------------------------------------------------------- stability chart
-
-def test_stability_chart_two_delays_against_single_delay_diagonal():
-    """x' = -x(t - t1) - 0.5 x(t - t2): on the diagonal t1 = t2 = t the
-    system is x' = -1.5 x(t - t), critical at t = pi / 3."""
-    two = delayss([[0.]], delayterms=[(0.3, [[-1.]]), (0.6, [[-0.5]])])
-    g = np.linspace(0.2, 1.6, 8)
-    ch = stability_chart(two, (0, 1), (g, g))
-    assert ch.abscissa.shape == (8, 8)
-    diag = np.diag(ch.stable)
-    np.testing.assert_array_equal(diag, g < np.pi / 3)
-    assert "StabilityChart" in repr(ch)
-    import matplotlib
-    matplotlib.use("Agg")
-    ax = ch.plot()
-    assert ax.get_xlabel().startswith("delay of channel")
-    # a zero delay is allowed in the grid
-    ch0 = stability_chart(two, (0, 1), ([0.0, 0.5], [0.0]))
-    assert ch0.stable.all()
-
-
-def test_stability_chart_pd_masses():
-    from models import two_mass_pd
-    lin = wc.linearize(two_mass_pd(5.0), np.zeros(4)) if hasattr(
-        wc, "linearize") else __import__(
-        "wavecontrol.linear.lft", fromlist=["linearize"]).linearize(
-        two_mass_pd(5.0), np.zeros(4))
-    ch = stability_chart(lin, ([0, 1], [2, 3]), ([0.1, 2.0], [0.1, 4.0]))
-    # nominal (2, 4): unstable (as the simulation shows); tiny delays: stable
-    assert not ch.stable[1, 1] and ch.stable[0, 0]
-
-
 # ---------------------------------------------------------- error paths
 
 def test_error_paths():
@@ -453,43 +290,3 @@ def test_error_paths():
         spectral_abscissa(s, foo=2)
     with pytest.raises(TypeError, match="unexpected keyword"):
         is_stable(s, foo=2)
-    with pytest.raises(ValueError, match="scale_max"):
-        delay_margin(s, scale_max=-1)
-    with pytest.raises(ValueError, match="no delays"):
-        delay_margin(ct.ss([[-1.]], [[1.]], [[1.]], [[0.]]))
-    with pytest.raises(TypeError, match="unexpected keyword"):
-        delay_margin(s, bogus=1)
-    two = delayss([[0.]], delayterms=[(0.3, [[-1.]]), (0.6, [[-0.5]])])
-    with pytest.raises(ValueError, match="out of range"):
-        stability_chart(two, (0, 5), ([0.1], [0.1]))
-    with pytest.raises(ValueError, match="same channel"):
-        stability_chart(two, (0, 0), ([0.1], [0.1]))
-    with pytest.raises(TypeError, match="pair"):
-        stability_chart(two, 0, ([0.1], [0.1]))
-    with pytest.raises(TypeError, match="grid must be a pair"):
-        stability_chart(two, (0, 1), 3.0)
-    with pytest.raises(ValueError, match="not non-negative"):
-        stability_chart(two, (0, 1), ([-0.1], [0.1]))
-    with pytest.raises(ValueError, match="not finite"):
-        stability_chart(two, (0, 1), ([np.inf], [0.1]))
-    with pytest.raises(TypeError, match="channel index"):
-        stability_chart(two, (0.5, 1), ([0.1], [0.1]))
-
-
-@pytest.mark.slow
-def test_two_mass_pd_delay_margin_cross_checked_by_roots():
-    """Two distinct delays (winding search): the factor brackets the sign
-    change of the spectral abscissa, and j omega is a root there."""
-    from models import two_mass_pd
-    from wavecontrol.linear.lft import linearize
-    lin = linearize(two_mass_pd(5.0), np.zeros(4))
-    dm = delay_margin(lin)
-    assert 0 < dm.factor < 1 and dm.bound == 10.0
-    assert spectral_abscissa(lin.scaled(0.98 * dm.factor)) < 0
-    assert spectral_abscissa(lin.scaled(1.02 * dm.factor)) > 0
-    r = characteristic_roots(lin.scaled(dm.factor), num=2)
-    assert abs(r.roots[0].real) < 1e-9
-    assert abs(abs(r.roots[0].imag) - dm.frequency) < 1e-9
-    # the D-only coupling: certified for every delay (Theorem 1 of the paper)
-    dm0 = delay_margin(linearize(two_mass_pd(0.0), np.zeros(4)))
-    assert dm0.factor == np.inf and dm0.bound == np.inf

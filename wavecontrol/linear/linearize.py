@@ -1,0 +1,154 @@
+"""Operating points and linearisation of delayed systems:
+`find_operating_point` and `linearize`.
+
+At steady state every delay is the identity (``w = z``): an operating point
+of a delayed system is one of its core with every channel closed by the
+identity, and the linearisation keeps the delays around the linearised
+core.  `linearize` returns a `LinearDelaySystem`; the linearisation itself
+(`lft._linearize_core`) is shared with the analyses, which linearise a
+non-linear system given an operating point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import control as ct
+
+from .lft import (_call, _check_kwargs, _is_delay_system, _linearize_core,
+                  _linearized_name, _solve_channels)
+from .system import LinearDelaySystem
+
+__all__ = ["linearize", "find_operating_point"]
+
+
+def _closed_core(sys):
+    """Delay-free equivalent of a DelaySystem: every channel closed by the
+    identity (w = z), the algebraic loop solved at each evaluation."""
+    core, m = sys.core, int(sys.nchannels if hasattr(sys, "nchannels")
+                            else len(sys.delays))
+    nu, ny = core.ninputs - m, core.noutputs - m
+    cache = {}
+
+    def _w(t, x, u, params):
+        key = (t, x.tobytes(), u.tobytes(), id(params))
+        if key not in cache:
+            cache.clear()
+            cache[key] = _solve_channels(core, m, t, x, u, params,
+                                         "find_operating_point")
+        return cache[key]
+
+    def _u(u):
+        return np.zeros(0) if nu == 0 else np.asarray(u, float).reshape(-1)
+
+    def upd(t, x, u, params):
+        x, u = np.asarray(x, float).reshape(-1), _u(u)
+        return _call(core.dynamics, core, t, x,
+                     np.concatenate([u, _w(t, x, u, params)]), params)
+
+    def out(t, x, u, params):
+        x, u = np.asarray(x, float).reshape(-1), _u(u)
+        y = _call(core.output, core, t, x,
+                  np.concatenate([u, _w(t, x, u, params)]), params)
+        return np.asarray(y).reshape(-1)[:ny]
+
+    return ct.nlsys(upd, out, inputs=core.input_labels[:nu],
+                    outputs=core.output_labels[:ny],
+                    states=core.state_labels, dt=core.dt,
+                    name=f"{getattr(sys, 'name', 'sys')}$steady")
+
+
+def find_operating_point(sys, initial_state=0., inputs=None, outputs=None,
+                         t=0, params=None, **kwargs):
+    """Find an operating point (equilibrium) of a delayed system.
+
+    At steady state every delay is the identity, ``w = z``, so this is
+    `control.find_operating_point` applied to the delay-free equivalent of
+    the core with each channel closed by the identity (the algebraic channel
+    equation ``w = g(x, u, w)`` is solved at each evaluation).  A plain
+    python-control system is passed straight to
+    `control.find_operating_point`.
+
+    Parameters
+    ----------
+    sys : DelaySystem, LinearDelaySystem or control.InputOutputSystem
+    initial_state (or x0) : array_like
+        Initial guess for the state.
+    inputs (or u0), outputs (or y0) : array_like, optional
+        Fixed input, or desired output (see `control.find_operating_point`).
+    t : float, optional
+    params : dict, optional
+        Parameters passed to the core's update and output functions.
+    **kwargs
+        Any other keyword of `control.find_operating_point` (``iu, iy, ix,
+        idx, dx0, root_method, root_kwargs, return_outputs,
+        return_result``); unknown keywords raise TypeError.
+
+    Returns
+    -------
+    control.OperatingPoint
+        ``states``, ``inputs`` (external u) and ``outputs`` (external y);
+        unpacks as ``xeq, ueq`` like python-control's.  It can be passed
+        to `linearize`.
+
+    Notes
+    -----
+    The equilibrium does not depend on the delay values.  Its stability
+    does: use `wavecontrol.characteristic_roots` on the
+    linearisation.
+    """
+    if not isinstance(sys, ct.InputOutputSystem):
+        raise TypeError("find_operating_point: sys must be a DelaySystem or "
+                        f"a python-control system, got {type(sys).__name__}")
+    if _is_delay_system(sys):
+        target = _closed_core(sys)
+    else:
+        target = sys
+    return ct.find_operating_point(target, initial_state, inputs, outputs,
+                                   t=t, params=params, **kwargs)
+
+
+def linearize(sys, xeq, ueq=None, params=None, *, t=0, name=None,
+              eps=1e-6, **kwargs):
+    """Linearise a delayed system at an operating point.
+
+    A delay is the identity at steady state, so the core is linearised with
+    `control.linearize` at ``(xeq, [ueq; weq])`` where ``weq = zeq`` solves
+    ``z = g(t, xeq, [ueq; w])`` with ``w = z``; the delays are kept.
+
+    Parameters
+    ----------
+    sys : DelaySystem, LinearDelaySystem or control.InputOutputSystem
+    xeq : array_like or control.OperatingPoint
+        State (or operating point) of the linearisation.
+    ueq : array_like, optional
+        External input (default: from the operating point, else 0).
+    params : dict, optional
+        Parameters of the core.
+    t : float, optional
+        Time of the linearisation.
+    name : str, optional
+        Name of the result (default: ``'<name>$linearized'``).
+    eps : float, optional
+        Finite-difference step of `control.linearize` for non-linear cores.
+
+    Returns
+    -------
+    LinearDelaySystem
+        For a DelaySystem; a plain `control.StateSpace` for a system
+        without delays (what `control.linearize` returns).
+
+    Notes
+    -----
+    The operating point need not be an equilibrium (as in
+    `control.linearize`), but the channel values are always solved from the
+    steady-state relation ``w = z``; away from an equilibrium the delayed
+    values differ from ``z(t)``, so only equilibria give the exact local
+    model of the delayed system.
+    """
+    _check_kwargs(kwargs, "linearize")
+    lin = _linearize_core(sys, xeq, ueq, params, t=t, name=name, eps=eps)
+    if not _is_delay_system(sys):
+        return lin
+    if name is None:
+        name = _linearized_name(sys)
+    return LinearDelaySystem(lin, np.asarray(sys.delays, float), name=name)
