@@ -10,8 +10,8 @@ import wavecontrol as wc
 from wavecontrol.contraction.certify import Certificate, Condition, DiffusionPair, certify
 from wavecontrol.waves.channels import couple, wave_channel
 from wavecontrol.sim.rest import rest_history
-from wavecontrol.networks.network import (Network, chain_graph, consensus_network,
-                                 lattice_graph, ring_graph)
+from wavecontrol.networks.graphs import chain_graph, lattice_graph, ring_graph
+from wavecontrol.networks.network import Network, consensus_network
 
 B, W2, KD = 0.5, 5.0, 1.0
 OMEGA = np.sqrt(W2)

@@ -10,7 +10,7 @@ from wavecontrol.waves.channels import (CoupledSystem, WaveChannel, couple,
                                   wave_channel)
 from wavecontrol.sim.rest import RestHistory, rest_history
 from wavecontrol.paper.tau_form import node as tau_node
-from wavecontrol.contraction.rates import tau_form_condition
+from wavecontrol.contraction.conditions import tau_form_condition
 
 
 # ---------------------------------------------------------------------------

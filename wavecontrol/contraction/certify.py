@@ -34,22 +34,18 @@ from typing import Any
 import numpy as np
 import control as ct
 
-from ..waves.channels import CoupledSystem
-from .rates import (contraction_rate, coupling_metric_condition,
-                          tau_form_condition)
 from ..core.delaysys import DelaySystem
 from ..networks.network import Network
 from ..networks.structure import (StructureCheck, _paper_protocol,
                                   check_structure)
+from ..waves.channels import CoupledSystem
+from ._checks import _fmt_array
+from .conditions import coupling_metric_condition, tau_form_condition
+from .rates import contraction_rate
 
 __all__ = ["Certificate", "Condition", "DiffusionPair", "certify"]
 
 _NO_THEOREM = "no theorem of the paper applies"
-
-
-def _fmt_mat(M) -> str:
-    return np.array2string(np.asarray(M, dtype=float), precision=4,
-                           suppress_small=True, separator=", ")
 
 
 # --------------------------------------------------------------------------
@@ -255,7 +251,7 @@ class DiffusionPair:
 
     def __repr__(self) -> str:
         return (f"<DiffusionPair {self.name}: n = {self.n}, K21 = "
-                f"{_fmt_mat(self.gain)}, K12 = {_fmt_mat(self.gain12)}>")
+                f"{_fmt_array(self.gain)}, K12 = {_fmt_array(self.gain12)}>")
 
 
 def _square(K, what):
@@ -373,13 +369,20 @@ _SEMI_GUAR = ("the differential length V of Section 2.3 is non-increasing "
               "not checked here")
 
 
-def _pair_conditions(f1, f2, K21, K12, parts, metric, tol):
+def _subsystem_conditions(f1, f2, parts, metric, tol):
+    """'f1, f2 contracting in metric', each by `_rate_condition`, and
+    whether one of them is only semi-contracting."""
     conds, semis = [], []
     for lab, f, (pts, kw) in (("subsystem f1", f1, parts[0]),
                               ("subsystem f2", f2, parts[1])):
         c, semi = _rate_condition(f, pts, kw, metric, lab, tol)
         conds.append(c)
         semis.append(semi)
+    return conds, any(semis)
+
+
+def _pair_conditions(f1, f2, K21, K12, parts, metric, tol):
+    conds, semi = _subsystem_conditions(f1, f2, parts, metric, tol)
     Th = None if metric is None else np.asarray(metric, dtype=float)
     same = np.array_equal(K21, K12)
     for lab, K in ((("gain into node 1", K21), ("gain into node 2", K12))
@@ -395,9 +398,9 @@ def _pair_conditions(f1, f2, K21, K12, parts, metric, tol):
         conds.append(Condition(
             "gains proportional (G G^T / k21, G G^T / k12)", bool(prop),
             f"K12 = {c:.6g} K21" if prop else
-            f"K12 is not a positive multiple of K21:\n{_fmt_mat(K12)}\nvs\n"
-            f"{_fmt_mat(K21)}", False, c))
-    return conds, any(semis)
+            f"K12 is not a positive multiple of K21:\n{_fmt_array(K12)}\nvs\n"
+            f"{_fmt_array(K21)}", False, c))
+    return conds, semi
 
 
 def _certify_pair(pair, region, metric, samples, seed, tol):
@@ -592,13 +595,7 @@ def _certify_coupled(sys, region, metric, samples, seed, tol):
             conds, semi = _pair_conditions(f1, f2, K21, K12, parts, metric,
                                            tol)
         else:
-            conds, semis = [], []
-            for lab, f, (pts, kw) in (("subsystem f1", f1, parts[0]),
-                                      ("subsystem f2", f2, parts[1])):
-                c, s = _rate_condition(f, pts, kw, None, lab, tol)
-                conds.append(c)
-                semis.append(s)
-            semi = any(semis)
+            conds, semi = _subsystem_conditions(f1, f2, parts, None, tol)
             notes.append("with G12 != G21 or different dimensions the "
                          "coupling is not literally diffusive; the proof of "
                          "Theorem 1 (V' <= 0 in Section 2.3) covers it")

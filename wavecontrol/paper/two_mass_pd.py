@@ -76,8 +76,8 @@ TITLE = ("Two mass-spring-dampers with delayed PD (grows) and D-only "
 def run(out, quick=False):
     from . import Claim, Result
     from ..contraction.certify import DiffusionPair, certify
-    from ..contraction.rates import pd_coupling_gain
-    from ..linear.roots import characteristic_roots
+    from ..contraction.conditions import pd_coupling_gain
+    from ..linear import characteristic_roots
 
     res = Result(NAME)
     tend = 60.0
