@@ -374,6 +374,14 @@ def test_compiled_reads_reject_bad_arrays():
                           rows_t[::-1].copy(),
                           shifts, h.cursor(0.3 - tau), np.empty((2, nd)),
                           one)
+    # sptr says a piece has sub-pieces, but there are none (ns = 0)
+    none = (sptr, np.empty((0, 0), dtype=np.int64),
+            np.empty(0, dtype=np.int64), np.empty(0), np.empty(0),
+            np.empty((0, 5)))
+    with pytest.raises(ValueError, match="sub-piece index"):
+        kernels.read_rows(h._tb, h._n, h._coef, h._chan, tau,
+                          rows_t[::-1].copy(), shifts, h.cursor(0.3 - tau),
+                          np.empty((2, nd)), none)
     with pytest.raises(ValueError, match="cursor lies outside the history"):
         kernels.advance(h._tb, h._n, bad, 0.3, tau)
     with pytest.raises(TypeError, match="advance: cur must be a 1-d array "
@@ -389,6 +397,8 @@ def test_compiled_reads_reject_bad_arrays():
          np.empty((2, nd)), 0, nd, *h._sub())
     with pytest.raises(ValueError, match="chunk must be >= 1"):
         kernels._state["read"](*a, np.zeros(1, dtype=np.int64), 0)
+    with pytest.raises(ValueError, match="counter must start at >= 0"):
+        kernels._state["read"](*a, np.full(1, -5, dtype=np.int64), 7)
     ro = np.zeros(1, dtype=np.int64)
     ro.setflags(write=False)
     with pytest.raises(TypeError, match="counter must be a C-contiguous "

@@ -196,6 +196,10 @@ static int loop(const args *A)
                 loaded = 1;
                 e = -1;
                 if (A->sptr[p] < A->sptr[p + 1]) {
+                    /* sptr says the piece has sub-pieces: there must be
+                     * some (sfirst is empty when ns = 0) */
+                    if (ns == 0)
+                        return -1;
                     e = A->sfirst[p * nrows + q];
                     key = p * nrows + q;
                     if (e >= ns)
@@ -344,9 +348,19 @@ static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t na
             return NULL;
         }
         int64_t *counter = B.v[B.n - 1].buf;
+        if (*counter < 0) {
+            PyErr_SetString(PyExc_ValueError,
+                            "read: the counter must start at >= 0");
+            release(&B);
+            return NULL;
+        }
         Py_BEGIN_ALLOW_THREADS
         for (;;) {
             int64_t c = fetch_add(counter, chunk);
+            if (c < 0) {                /* changed under us: refuse */
+                rc = -1;
+                break;
+            }
             if (c >= k1 - k0)
                 break;
             A.k0 = k0 + c;
