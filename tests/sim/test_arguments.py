@@ -90,3 +90,18 @@ def test_nan_inside_an_interconnection_names_the_block():
     sys = wc.interconnect([P, G], inplist=[], outlist="y", outputs="y")
     with pytest.raises(ValueError, match="output function of block 'G'"):
         wc.simulate(sys, T, initial_state=1.0)
+
+
+def test_tiny_atol_on_a_state_starting_at_zero():
+    # x1(0) = 0 with x1' = 1: the first-step estimate used to fall below
+    # the underflow limit ("step size underflow at t = 0")
+    sys = wc.delayss([[0., 1.], [-1., 0.]],
+                     delayterms=[(0.3, [[0, 0], [-0.1, 0]])])
+    t = np.linspace(0, 3, 7)
+    ref = wc.simulate(sys, t, initial_state=[0.0, 1.0], rtol=1e-10,
+                      atol=1e-12)
+    for atol in (1e-20, 1e-300):
+        r = wc.simulate(sys, t, initial_state=[0.0, 1.0], rtol=1e-10,
+                        atol=atol)
+        assert r.success, r.message
+        np.testing.assert_allclose(r.states, ref.states, atol=1e-9)

@@ -315,7 +315,14 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     ip = 1                               # next output index
 
     def rms(v):
-        return float(np.sqrt(np.mean(v * v))) if v.size else 0.0
+        if not v.size:
+            return 0.0
+        big = float(np.max(np.abs(v)))
+        if not 0.0 < big < 1e150:
+            # scaled first, so that squares cannot overflow
+            return big * float(np.sqrt(np.mean((v / big) ** 2))) if \
+                0.0 < big < np.inf else big
+        return float(np.sqrt(np.mean(v * v)))
 
     def maxnorm(v):
         return float(np.max(np.abs(v))) if v.size else 0.0
@@ -330,6 +337,10 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         scale = atol + rtol * np.abs(x)
         d0, d1 = rms(x / scale), rms(k1 / scale)
         h = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+        # a tiny atol on a state starting at 0 with a non-zero slope makes
+        # d1 huge: keep the first step clear of the underflow test below
+        h = max(h, 100 * np.finfo(float).eps * max(1.0, abs(t0),
+                                                    abs(t_end)))
         h = min(h, 0.1 * (t_end - t0))
     h = min(h, max_step, min_tau)
     # breakpoints: the static ones (derivative jumps propagated from t0) and,
