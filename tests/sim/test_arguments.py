@@ -105,3 +105,24 @@ def test_tiny_atol_on_a_state_starting_at_zero():
                         atol=atol)
         assert r.success, r.message
         np.testing.assert_allclose(r.states, ref.states, atol=1e-9)
+
+
+@pytest.mark.parametrize("where", ["update", "output"])
+def test_functions_returning_the_wrong_size_are_named(where):
+    two = lambda t, x, u, p: np.array([1.0, 2.0])          # noqa: E731
+    one = lambda t, x, u, p: -x                            # noqa: E731
+    P = ct.nlsys(two if where == "update" else one,
+                 one if where == "update" else two,
+                 inputs=0, outputs=1, states=1, name="P")
+    with pytest.raises(ValueError, match=f"the {where} function of "
+                       "(block )?'P' returned 2 values at t = 0"):
+        wc.simulate(P, T)
+    # inside a diagram: the block is named
+    Q = ct.nlsys(two if where == "update" else one,
+                 one if where == "update" else two, inputs="v",
+                 outputs="y", states=1, name="Q")
+    sys = wc.interconnect([Q, wc.delay(0.5, inputs="y", outputs="v")],
+                          outlist="y", outputs="y")
+    with pytest.raises(ValueError, match=f"the {where} function of block "
+                       "'Q' returned 2 values"):
+        wc.simulate(sys, T)

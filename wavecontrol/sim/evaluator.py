@@ -8,7 +8,7 @@ import copy
 import numpy as np
 import control as ct
 
-__all__ = ["core_evaluator"]
+__all__ = ["core_evaluator", "check_sizes"]
 
 
 # --------------------------------------------------------------------------
@@ -185,3 +185,50 @@ def _interconnected_evaluator(sys, prms=None):
         ulist, y = resolve(t, x, np.concatenate([u, w]))
         return omap @ np.concatenate([y, ulist])
     return rhs_out, out
+
+
+def check_sizes(core, rhs_out, t, x, u, w):
+    """Evaluate the core once at (t, x, u, w) and check the sizes of what
+    the user's update and output functions return; a wrong size is a
+    ValueError naming the block and the function (numpy would say only
+    "could not broadcast", or nothing at all)."""
+    try:
+        xdot, yz = rhs_out(t, x, u, w)
+    except ValueError as err:
+        _blame(core, t, x)
+        raise err
+    for what, got, want in (("update", np.size(xdot), core.nstates),
+                            ("output", np.size(yz), core.noutputs)):
+        if got != want:
+            _blame(core, t, x)
+            unit = "states" if what == "update" else "outputs"
+            raise ValueError(f"the {what} function of '{core.name}' "
+                             f"returned {got} values at t = {t:.6g}; it "
+                             f"has {want} {unit}")
+    return xdot, yz
+
+
+def _blame(core, t, x):
+    """Find the block of `core` whose function returns the wrong number of
+    values (evaluated at its states and zero inputs) and raise naming it."""
+    blocks = core.syslist if isinstance(core, ct.InterconnectedSystem) and \
+        hasattr(core, "syslist") else [core]
+    offsets = getattr(core, "state_offset", [0])
+    for s, x0 in zip(blocks, offsets):
+        if type(s) is not ct.NonlinearIOSystem:
+            continue
+        xs, us = x[x0:x0 + s.nstates], np.zeros(s.ninputs)
+        prm = dict(s.params)
+        for what, fn, want, unit in (("update", s.updfcn, s.nstates, "states"),
+                                     ("output", s.outfcn, s.noutputs,
+                                      "outputs")):
+            if fn is None or (what == "update" and not s.nstates):
+                continue
+            try:
+                got = np.size(fn(t, xs, us, prm))
+            except Exception:
+                continue            # not a size error: let the call say it
+            if got != want:
+                raise ValueError(f"the {what} function of block '{s.name}' "
+                                 f"returned {got} values at t = {t:.6g}; "
+                                 f"it has {want} {unit}")

@@ -7,7 +7,7 @@ import control as ct
 
 from ..core.arrays import positive_float, positive_int, real_array
 from ..core.delaysys import DelaySystem, _as_iosystem
-from .evaluator import core_evaluator
+from .evaluator import check_sizes, core_evaluator
 from .history import ChannelHistory
 from .integrator import integrate, propagate_breakpoints, step_discrete
 from .problem import (_checked, _fit_pieces, _process_history,
@@ -192,6 +192,11 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     u_of_t, U = _process_inputs(inputs, T, nu, sys.name)
     phi, hconst, x0 = _process_history(history, initial_state, T[0], nx)
     rhs_out, out = core_evaluator(sys.core, params)
+
+    def first_eval(t, x, u, w):
+        # the run's first evaluation, with the sizes of what the user's
+        # functions return checked
+        return check_sizes(sys.core, rhs_out, t, x, u, w)
     t0 = float(T[0])
     discrete = sys.isdtime(strict=True)
     zero_u, zero_w = np.zeros(nu), np.zeros(nd)
@@ -237,7 +242,8 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
         def u_seq(n):
             return U[:, n]
         X, Y, success, message = step_discrete(
-            rhs_out, nx, ny, tau.astype(int), zh, u_seq, x0, T, max_abs)
+            rhs_out, nx, ny, tau.astype(int), zh, u_seq, x0, T, max_abs,
+            first_eval=first_eval)
         Tout = T[:X.shape[1]]
     else:
         if fixed_step is not None:
@@ -275,7 +281,8 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
                         track_jumps=neutral and breakpoints == "auto",
                         error_norm=error_norm, entry_map=sys.entry_map,
                         state_output_map=sys.state_output_map,
-                        state_blocks=sys.state_blocks)
+                        state_blocks=sys.state_blocks,
+                        first_eval=first_eval)
         X, Y, success, message = res.states, res.outputs, res.success, \
             res.message
         Tout = res.time
