@@ -134,8 +134,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
               x0, timepts, *, rtol, atol, max_step, fixed_step,
               breakpoints, max_steps, max_abs, first_step=None,
               neutral=True, track_jumps=False, error_norm="max",
-              entry_map=None, state_output_map=None, state_blocks=None,
-              first_eval=None):
+              entry_map=None, state_output_map=None, state_blocks=None):
     """Integrate the LFT from timepts[0] to timepts[-1].
 
     Parameters
@@ -175,9 +174,6 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         lines (declared by the system, checked at t0; used with
         `entry_map`): the time-invariant blocks that receive a kink
         t0 + tau_k inside a step take sub-steps there (`kinks`).
-    first_eval : callable, optional
-        Stands in for `rhs_out` at the first evaluation (at t0), e.g. to
-        check the sizes of what the user's functions return.
     """
     tab = DormandPrince54
     A, C, B, E, P = tab.A, tab.C, tab.B, tab.E, tab.P
@@ -251,7 +247,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
 
     # first output and first stage
     w = lookup(t0, 0.0, 1.0)
-    k1, yz = (first_eval or rhs_out)(t0, x, u_of_t(t0), w)
+    k1, yz = rhs_out(t0, x, u_of_t(t0), w)
     nfev += 1
     X[:, 0] = x
     Y[:, 0] = yz[:ny]
@@ -597,7 +593,7 @@ def _not_finite_message(t, t_new, x, h, K, A, C):
 
 
 def step_discrete(upd_out, nx, ny, delays, zhist0, u_seq, x0, times,
-                  max_abs, first_eval=None):
+                  max_abs):
     """Exact stepping of a discrete-time LFT with integer delays.
 
     ``zhist0`` (dmax, nd) holds z[n] for n = -dmax, ..., -1; ``u_seq(n)``
@@ -616,8 +612,7 @@ def step_discrete(upd_out, nx, ny, delays, zhist0, u_seq, x0, times,
     Y = np.empty((ny, nsteps_total))
     for n in range(nsteps_total):
         w = Z[dmax + n - d, chan] if nd else np.empty(0)
-        xn, yz = (first_eval if n == 0 and first_eval else upd_out)(
-            times[n], x, u_seq(n), w)
+        xn, yz = upd_out(times[n], x, u_seq(n), w)
         X[:, n] = x
         Y[:, n] = yz[:ny]
         Z[dmax + n] = yz[ny:]

@@ -192,11 +192,6 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     u_of_t, U = _process_inputs(inputs, T, nu, sys.name)
     phi, hconst, x0 = _process_history(history, initial_state, T[0], nx)
     rhs_out, out = core_evaluator(sys.core, params)
-
-    def first_eval(t, x, u, w):
-        # the run's first evaluation, with the sizes of what the user's
-        # functions return checked
-        return check_sizes(sys.core, rhs_out, t, x, u, w)
     t0 = float(T[0])
     discrete = sys.isdtime(strict=True)
     zero_u, zero_w = np.zeros(nu), np.zeros(nd)
@@ -205,6 +200,9 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
         xs = hconst if phi is None else phi(s)
         return out(s, xs, zero_u, zero_w)[ny:]
 
+    # the sizes of what the user's functions return, named if wrong (the
+    # probes below evaluate the core with w = 0 too)
+    check_sizes(sys.core, rhs_out, t0, x0, u_of_t(t0), zero_w)
     neutral = bool(nd) and not discrete and _detect_neutral(sys, out, t0,
                                                             x0, nu)
     if channel_history is None and neutral and phi is None and \
@@ -242,8 +240,7 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
         def u_seq(n):
             return U[:, n]
         X, Y, success, message = step_discrete(
-            rhs_out, nx, ny, tau.astype(int), zh, u_seq, x0, T, max_abs,
-            first_eval=first_eval)
+            rhs_out, nx, ny, tau.astype(int), zh, u_seq, x0, T, max_abs)
         Tout = T[:X.shape[1]]
     else:
         if fixed_step is not None:
@@ -281,8 +278,7 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
                         track_jumps=neutral and breakpoints == "auto",
                         error_norm=error_norm, entry_map=sys.entry_map,
                         state_output_map=sys.state_output_map,
-                        state_blocks=sys.state_blocks,
-                        first_eval=first_eval)
+                        state_blocks=sys.state_blocks)
         X, Y, success, message = res.states, res.outputs, res.success, \
             res.message
         Tout = res.time
