@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
-from . import paper
+from . import __version__, paper
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -13,6 +14,8 @@ def main(argv: list[str] | None = None) -> int:
         prog="wavecontrol",
         description="Delayed block diagrams and wave-variable channels on "
                     "python-control.")
+    ap.add_argument("--version", action="version",
+                    version=f"wavecontrol {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("paper", help="reproduce every figure of the paper "
                        "and print the table of its claims")
@@ -30,6 +33,13 @@ def main(argv: list[str] | None = None) -> int:
         for n, title in paper.entries().items():
             print(f"{n:24s} {title}")
         return 0
+    try:
+        os.makedirs(a.out, exist_ok=True)
+    except OSError as exc:
+        print(f"wavecontrol: cannot create the output folder {a.out!r} "
+              f"({exc.strerror or exc}); give another with --out",
+              file=sys.stderr)
+        return 2
     if a.command == "run":
         try:
             results = [paper.run(a.name, a.out, a.quick)]

@@ -29,6 +29,25 @@ def test_unknown_entry_is_an_error(capsys):
         paper.run("nosuch")
 
 
+def test_an_output_folder_that_cannot_be_made_is_an_error(tmp_path,
+                                                          capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    for cmd in (["run", "delayed_feedback"], ["paper"]):
+        assert cli.main(cmd + ["--out", str(blocker / "sub"), "--quick"]) == 2
+        err = capsys.readouterr().err
+        assert "cannot create the output folder" in err and "--out" in err
+
+
+def test_version(capsys):
+    import wavecontrol
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == \
+        f"wavecontrol {wavecontrol.__version__}"
+
+
 @pytest.mark.slow
 def test_paper_reproduces_every_figure_and_every_claim_holds(tmp_path,
                                                             capsys):
