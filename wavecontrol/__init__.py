@@ -17,6 +17,7 @@ subpackages are the layers, bottom up; imports point downward only:
 """
 
 from .core import DelaySystem, delay, interconnect
+from .core import feedback, parallel, series
 from .sim import RestHistory, rest_history, simulate
 from .linear import (AllMargins, CharacteristicRoots, DelayMargin,
                      LinearDelaySystem, StabilityChart, allmargin,
@@ -51,6 +52,7 @@ __version__ = "0.1.0"
 __all__ = [
     # core
     "DelaySystem", "delay", "interconnect",
+    "feedback", "series", "parallel",
     # numerics
     "simulate",
     "LinearDelaySystem", "delayss", "linearize", "find_operating_point",

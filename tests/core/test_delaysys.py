@@ -159,8 +159,10 @@ def test_delay_system_rejects_bad_core_and_delays():
         S.with_delays([1.0, 2.0])
     with pytest.raises(ValueError, match="factor"):
         S.scaled(-1.0)
-    for op in (lambda: S * S, lambda: S + 1, lambda: 2 - S):
-        with pytest.raises(TypeError, match="interconnect"):
+    # arithmetic is the exact algebra (tests/core/test_algebra.py); only
+    # operands that are no systems or gains are refused
+    for op in (lambda: S * "a", lambda: S + [1], lambda: "b" - S):
+        with pytest.raises(TypeError):
             op()
 
 

@@ -1,6 +1,10 @@
 """The core: `DelaySystem` (a delay-free python-control core plus pure
-delays closing scalar channels around it), `delay` and `interconnect`."""
+delays closing scalar channels around it), `delay`, `interconnect` and the
+exact block-diagram algebra (`feedback`, `series`, `parallel`, and the
+operators ``*``, ``+``, ``-`` of `DelaySystem`)."""
 
-from .delaysys import DelaySystem, delay, interconnect
+from .delaysys import (DelaySystem, delay, feedback, interconnect, parallel,
+                       series)
 
-__all__ = ["DelaySystem", "delay", "interconnect"]
+__all__ = ["DelaySystem", "delay", "interconnect", "feedback", "series",
+           "parallel"]

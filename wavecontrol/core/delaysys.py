@@ -8,101 +8,29 @@ and outputs ``[y; z]`` plus one pure delay per scalar channel::
 
 (in discrete time ``w_k[n] = z_k[n - tau_k]`` with ``tau_k`` a whole number
 of samples).  Joining delayed systems only concatenates their channel lists
-around a bigger core, so the form is closed under interconnection.
+around a bigger core, so the form is closed under interconnection: by
+`interconnect`, and by the algebra of python-control blocks (``*``, ``+``,
+``-``, `feedback`, `series`, `parallel`), built in `algebra` and wrapped
+here.  The join of (core, delays) pairs that both use lives in `join`,
+below this module.
 """
 
 from __future__ import annotations
 
 import copy
 import sys as _sys
-from typing import Sequence
 
 import numpy as np
 import control as ct
 
-from .arrays import real_array
+from . import algebra as _algebra
+from .checks import _is_discrete, _signal_count, check_delays, set_labels
+from .declarations import (_check_shared, _check_state_blocks,
+                           _check_state_map)
+from .join import CHANNEL_IN, CHANNEL_OUT, _channel_labels, close as _close
 
-__all__ = ["DelaySystem", "delay", "interconnect"]
-
-#: Base names of the channel signals of a core (``w$[k]`` in, ``z$[k]`` out).
-#: The ``$`` marks them as generated, as python-control's own ``$copy``; it
-#: keeps them apart from user signal names in implicit interconnection.
-CHANNEL_IN = "w$"
-CHANNEL_OUT = "z$"
-
-
-def _channel_labels(base: str, n: int, start: int = 0) -> list[str]:
-    return [f"{base}[{k}]" for k in range(start, start + n)]
-
-
-def set_labels(sys, inputs=None, outputs=None, states=None) -> None:
-    """Name a system's signals, as python-control's ``set_inputs`` /
-    ``set_outputs`` / ``set_states`` with lists of names do, but with one
-    pass over each list (python-control matches a regular expression per
-    name, which for the 10^5 signals of a large network costs a tenth of a
-    second).  The same rule: names are strings without '.'."""
-    for kind, labels in (("input", inputs), ("output", outputs),
-                         ("state", states)):
-        if labels is None:
-            continue
-        labels = list(labels)
-        try:
-            joined = "".join(labels)
-        except TypeError:
-            raise TypeError(f"{kind} names must be strings") from None
-        if "." in joined:
-            bad = next(v for v in labels if "." in v)
-            raise ValueError(f"invalid signal name '{bad}' ('.' not "
-                             "allowed)")
-        setattr(sys, f"n{kind}s", len(labels))
-        setattr(sys, f"{kind}_index", dict(zip(labels, range(len(labels)))))
-
-
-def _is_discrete(dt) -> bool:
-    return dt is not None and dt is not False and dt is not True and dt > 0 \
-        or dt is True
-
-
-def check_delays(delays, *, dt=0, what="delays", allow_zero=False
-                 ) -> np.ndarray:
-    """Validate delays and return them as a 1-D float array.
-
-    Continuous time: finite and > 0 (>= 0 with `allow_zero`).  Discrete
-    time (``dt`` > 0 or True): whole numbers of samples (rounded, within
-    1e-9), >= 1 (>= 0 with `allow_zero`).  Errors name the offending entry.
-    """
-    arr = real_array(delays, what)
-    if arr.ndim > 1:
-        raise ValueError(f"{what} must be a scalar or a 1-D sequence (one "
-                         f"delay per channel); got an array of shape "
-                         f"{arr.shape}")
-    arr = arr.reshape(-1)
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"{what}[{k}] = {arr[k]} is not finite: give each "
-                         "delay as a finite number of seconds (samples in "
-                         "discrete time)")
-    neg = arr < 0 if allow_zero else arr <= 0
-    if neg.any():
-        k = int(np.flatnonzero(neg)[0])
-        if allow_zero:
-            raise ValueError(f"{what}[{k}] = {arr[k]} is not non-negative: "
-                             "delays must be >= 0")
-        raise ValueError(f"{what}[{k}] = {arr[k]} is not positive: delays "
-                         "must be > 0 (a zero delay is a direct connection: "
-                         "use delay(0), which returns a pass-through)")
-    if _is_discrete(dt):
-        frac = np.abs(arr - np.round(arr))
-        if (frac > 1e-9 * np.maximum(1, np.abs(arr))).any():
-            k = int(np.argmax(frac))
-            raise ValueError(
-                f"{what}[{k}] = {arr[k]} is not an integer number of "
-                "samples: in discrete time delays count samples and must be "
-                "a whole number; round it, or approximate a fractional delay "
-                "with wavecontrol.thiran")
-        arr = np.round(arr)
-    return arr
+__all__ = ["DelaySystem", "delay", "interconnect", "feedback", "series",
+           "parallel"]
 
 
 def _as_iosystem(sys, where: str):
@@ -119,117 +47,6 @@ def _as_iosystem(sys, where: str):
         f"{where}: expected a python-control I/O system (control.nlsys, "
         f"control.ss, control.tf), a wavecontrol.delay block or a "
         f"DelaySystem; got {type(sys).__name__}")
-
-
-def _check_shared(shared, nd):
-    if shared is None:
-        return None
-    a = np.asarray(shared)
-    if a.shape != (nd,) or (nd and not np.issubdtype(a.dtype, np.integer)):
-        raise ValueError(f"shared_entries must be {nd} integers (one "
-                         f"representative channel per channel); got shape "
-                         f"{a.shape}, dtype {a.dtype}")
-    a = a.astype(np.int64)
-    k = np.arange(nd)
-    bad = np.flatnonzero((a < 0) | (a > k))
-    if bad.size:
-        raise ValueError(f"shared_entries[{bad[0]}] = {a[bad[0]]}: each "
-                         "channel's representative must be itself or an "
-                         "earlier channel")
-    bad = np.flatnonzero(a[a] != a)
-    if bad.size:
-        raise ValueError(f"shared_entries[{bad[0]}] = {a[bad[0]]} names "
-                         f"channel {a[bad[0]]}, which is not its own "
-                         "representative")
-    a.setflags(write=False)
-    return a
-
-
-def _check_state_map(M, n, nx, name="entry_map", what="channels"):
-    """A declared map of the states (entry_map, state_output_map) as CSR."""
-    if M is None:
-        return None
-    import scipy.sparse as sp
-    try:
-        M = sp.csr_matrix(M, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a numeric (n{what}, nstates) "
-                        f"matrix: {exc}") from None
-    if M.shape != (n, nx):
-        raise ValueError(f"{name} has shape {M.shape}; the system has "
-                         f"{n} {what} and {nx} states, so it needs "
-                         f"({n}, {nx})")
-    if not np.all(np.isfinite(M.data)):
-        raise ValueError(f"{name} has entries that are not finite")
-    return M
-
-
-def _check_state_blocks(blocks, nd, nx, nu, entry_map):
-    if blocks is None:
-        return None
-    try:
-        parts = tuple(blocks)
-    except TypeError:
-        parts = ()
-    if len(parts) not in (2, 3):
-        raise TypeError("state_blocks must be a pair (state_block, "
-                        "channel_block) of integer arrays, or a triple "
-                        "with the time-dependent blocks")
-    sb, cb, timed = parts[0], parts[1], parts[2:]
-    out = []
-    for name, a, n in (("state_block", sb, nx), ("channel_block", cb, nd)):
-        a = np.asarray(a)
-        if a.shape != (n,) or (n and not np.issubdtype(a.dtype, np.integer)):
-            raise ValueError(f"state_blocks: {name} must be {n} integers "
-                             f"(one block number per "
-                             f"{'state' if name[0] == 's' else 'channel'});"
-                             f" got shape {a.shape}, dtype {a.dtype}")
-        if n and a.min() < 0:
-            raise ValueError(f"state_blocks: {name} has the negative block "
-                             f"number {a.min()}")
-        a = a.astype(np.int64)
-        a.setflags(write=False)
-        out.append(a)
-    missing = np.setdiff1d(out[1], out[0])
-    if missing.size:
-        raise ValueError(f"state_blocks: channels are received by block "
-                         f"{missing[0]}, which has no states")
-    if timed:
-        tb = np.asarray(timed[0])
-        if tb.ndim != 1 or (tb.size and not np.issubdtype(tb.dtype,
-                                                          np.integer)):
-            raise ValueError(f"state_blocks: the time-dependent blocks must "
-                             f"be a list of block numbers; got shape "
-                             f"{tb.shape}, dtype {tb.dtype}")
-        unknown = np.setdiff1d(tb, out[0])
-        if unknown.size:
-            raise ValueError(f"state_blocks: time-dependent block "
-                             f"{unknown[0]} has no states")
-        tb = np.unique(tb).astype(np.int64)
-        tb.setflags(write=False)
-        out.append(tb)
-    if nu:
-        raise ValueError(f"state_blocks needs a core without external "
-                         f"inputs (it has {nu}): a block's derivative may "
-                         "depend only on its states and delayed values")
-    if entry_map is None:
-        raise ValueError("state_blocks needs entry_map (the channel entries "
-                         "as a map of the states)")
-    if entry_map.nnz:
-        rows = np.repeat(np.arange(nd), np.diff(entry_map.indptr))
-        blk = out[0][entry_map.indices]
-        lo = np.full(nd, np.iinfo(np.int64).max)
-        hi = np.full(nd, -1)
-        np.minimum.at(lo, rows, blk)
-        np.maximum.at(hi, rows, blk)
-        bad = np.flatnonzero((hi >= 0) & (lo != hi))
-        if bad.size:
-            k = bad[0]
-            raise ValueError(
-                f"state_blocks: entry_map row {k} reads the states of blocks "
-                f"{lo[k]} and {hi[k]}; each channel entry must be a map of "
-                "one block's states")
-    return tuple(out)
 
 
 class DelaySystem(ct.InputOutputSystem):
@@ -291,6 +108,21 @@ class DelaySystem(ct.InputOutputSystem):
 
     Notes
     -----
+    A `DelaySystem` is a python-control block: ``A * B`` (series, B
+    first), ``A + B``, ``A - B``, ``-A``, ``A.feedback(B, sign)`` with
+    other delayed systems, python-control systems (also on the left:
+    ``ct.tf(...) * D``), scalars and numpy arrays (matrix gains), and
+    ``ct.feedback(D, P)``, ``ct.series(D, P)``, ``ct.parallel(D, P)`` with
+    the DelaySystem first, all exact (the channels are carried over; see
+    `wavecontrol.feedback`).  A ``ct.nlsys`` on the *left* of ``*``, ``+``,
+    ``-`` or in ``ct.feedback(N, D)`` is python-control's own algebra,
+    which would ignore the delays: it is refused at once, naming
+    `wavecontrol.series` / `parallel` / `feedback`, which serve.  Sizes
+    must match (no promotion of SISO operands).  Results are new systems
+    named ``sys[k]``; series keeps the inputs of the system applied first
+    and the outputs of the last, parallel and feedback those of the first
+    operand.
+
     The core is copied when its channel signals must be renamed or a new
     `name` is given; the user's object is never modified.  A channel whose
     entry ``z`` depends directly on delayed values ``w`` (``D22 != 0`` in
@@ -471,37 +303,105 @@ class DelaySystem(ct.InputOutputSystem):
         # calls it as f(t, x, u, params)
         _refuse_python_control("control.nlsys")
 
-    # Arithmetic of python-control systems does not know about delays.
-    def _no_arithmetic(self, other):
-        raise TypeError("DelaySystem does not support arithmetic (*, +, -): "
-                        "connect it with wavecontrol.interconnect")
+    def update_names(self, **kwargs) -> None:
+        """update_names([name, inputs, outputs, states])
 
-    __mul__ = __rmul__ = __add__ = __radd__ = __sub__ = __rsub__ = \
-        _no_arithmetic
+        Rename the system and its external signals or states, as
+        python-control's `update_names` (same keywords); the core is
+        renamed with them (a copy: the user's core is not modified)."""
+        ct.InputOutputSystem.update_names(self, **kwargs)
+        core = copy.deepcopy(self._core)
+        core.update_names(
+            name=self.name, inputs=self.input_labels + self.channel_inputs,
+            outputs=self.output_labels + self.channel_outputs,
+            states=self.state_labels)
+        self._core = core
+
+    # -- block-diagram algebra (exact: the channels are carried over) --------
+    @classmethod
+    def _from_parts(cls, core, delays) -> "DelaySystem":
+        """Wrap the ``(core, delays)`` of an algebra result.  A subclass
+        overrides this to return its own class where it applies."""
+        return DelaySystem(core, delays)
+
+    def __mul__(self, other):
+        """Series: ``self * other`` applies `other` first (python-control's
+        order)."""
+        if not _algebra.is_operand(other):
+            return NotImplemented
+        return self._from_parts(*_algebra.series(other, self))
+
+    def __rmul__(self, other):
+        if not _algebra.is_operand(other):
+            return NotImplemented
+        return self._from_parts(*_algebra.series(self, other))
+
+    def __truediv__(self, other):
+        if not _algebra._is_scalar(other):
+            return NotImplemented
+        return self * (1 / other)
+
+    def __add__(self, other):
+        """Parallel sum: both fed the same inputs, outputs added."""
+        if not _algebra.is_operand(other):
+            return NotImplemented
+        return self._from_parts(*_algebra.parallel(self, other))
+
+    def __radd__(self, other):
+        if not _algebra.is_operand(other):
+            return NotImplemented
+        return self._from_parts(*_algebra.parallel(other, self))
+
+    def __sub__(self, other):
+        if not _algebra.is_operand(other):
+            return NotImplemented
+        return self._from_parts(*_algebra.parallel(self, other, -1.0))
+
+    def __rsub__(self, other):
+        if not _algebra.is_operand(other):
+            return NotImplemented
+        return self._from_parts(*_algebra.parallel(other, self, -1.0))
+
+    def __neg__(self):
+        return self._from_parts(*_algebra.negate(self))
+
+    def feedback(self, other=1, sign=-1, **kwargs) -> "DelaySystem":
+        """Feedback loop ``y = self(u + sign * other(y))``, exact (see
+        `wavecontrol.feedback`)."""
+        new = self._from_parts(*_algebra.feedback(self, other, sign))
+        if kwargs:
+            new.update_names(**kwargs)
+        return new
+
+
+#: python-control's algebra that reaches a DelaySystem in second place
+#: (after a nonlinear system) -> the exact wavecontrol call to use instead
+_PC_ALGEBRA = {"__mul__": "series(first, then) for then * first",
+               "__rmul__": "series(first, then) for then * first",
+               "__add__": "parallel(sys1, sys2)",
+               "__radd__": "parallel(sys1, sys2)",
+               "__sub__": "parallel(sys1, -sys2)",
+               "__rsub__": "parallel(sys1, -sys2)",
+               "feedback": "feedback(sys1, sys2, sign)"}
 
 
 def _refuse_python_control(what):
+    frame = _sys._getframe(2)
+    for _ in range(4):      # the python-control operator that got here
+        if frame is None:
+            break
+        fun = _PC_ALGEBRA.get(frame.f_code.co_name)
+        if fun and frame.f_globals.get("__name__", "").startswith(
+                "control."):
+            raise TypeError(
+                f"python-control's {frame.f_code.co_name} cannot take a "
+                "DelaySystem: it knows nothing of its delay channels; use "
+                f"wavecontrol.{fun}, which is exact")
+        frame = frame.f_back
     raise TypeError(
         f"a DelaySystem cannot be used in {what}: python-control knows "
         "nothing of its delay channels; build the diagram with "
         "wavecontrol.interconnect (same arguments and signal names)")
-
-
-def _signal_count(arg, prefix, what):
-    """Normalise an inputs/outputs argument to a list of labels."""
-    if isinstance(arg, (int, np.integer)) and not isinstance(arg, bool):
-        if arg < 1:
-            raise ValueError(f"{what} must be >= 1; got {arg}")
-        return [f"{prefix}[{i}]" for i in range(int(arg))]
-    if isinstance(arg, str):
-        return [arg]
-    if isinstance(arg, Sequence) and arg and all(
-            isinstance(s, str) for s in arg):
-        if len(set(arg)) != len(arg):
-            raise ValueError(f"{what} names must be unique; got {list(arg)}")
-        return list(arg)
-    raise TypeError(f"{what} must be a positive count or a list of signal "
-                    f"names; got {arg!r}")
 
 
 def delay(T, inputs=1, outputs=None, name: str | None = None, dt=None
@@ -655,98 +555,13 @@ def interconnect(syslist, connections=None, inplist=None, outlist=None,
         return DelaySystem(sys1, [])
     subs = [_same_name(c, m) for c, m in zip(cores, sys1.syslist)]
 
-    # Append the channels: inputs w -> member w inputs, outputs z <- member z.
-    n_sub_in = sum(s.ninputs for s in subs)
-    n_sub_out = sum(s.noutputs for s in subs)
-    nd = len(chans)
-    W = np.zeros((n_sub_in, nd))
-    Z = np.zeros((nd, n_sub_out + n_sub_in))
-    for c, (isys, iw, iz) in enumerate(chans):
-        W[sys1.input_offset[isys] + iw, c] = 1.0
-        Z[c, sys1.output_offset[isys] + iz] = 1.0
-    # The channel inputs of members are not externally driven in sys1.
-    in_labels = sys1.input_labels + _channel_labels(CHANNEL_IN, nd)
-    out_labels = sys1.output_labels + _channel_labels(CHANNEL_OUT, nd)
-    new = ct.InterconnectedSystem(
-        subs, connections=[], inplist=[], outlist=[], inputs=in_labels,
-        outputs=out_labels, states=sys1.state_labels, params=sys1.params,
-        dt=sys1.dt, name=sys1.name, warn_duplicate=False)
-    new.set_connect_map(sys1.connect_map.copy())
-    new.set_input_map(np.hstack([sys1.input_map, W]))
-    new.set_output_map(np.vstack([sys1.output_map, Z]))
-    if linear:
-        _loop_matrix(new)
-        try:
-            new = ct.LinearICSystem(new, None)
-        except (ct.ControlDimension, RuntimeError, ValueError) as err:
-            if isinstance(err, RuntimeError) and \
-                    "algebraic loop" not in str(err):
-                raise
-            new = _closed_linear(new)
+    # Append the channels: inputs w -> member w inputs, outputs z <- member
+    # z (the channel inputs of members are not externally driven in sys1).
+    new = _close(subs, chans, sys1.connect_map, sys1.input_map,
+                 sys1.output_map, inputs=sys1.input_labels,
+                 outputs=sys1.output_labels, states=sys1.state_labels,
+                 params=sys1.params, dt=sys1.dt, name=sys1.name)
     return DelaySystem(new, delays)
-
-
-def _closed_linear(ic):
-    """The exact state space of an interconnection of linear blocks,
-    loops of direct feedthrough included (where they are well posed).
-
-    With the members' stacked matrices (A, B, C, D), sub-inputs v and
-    sub-outputs q: v = M q + N u, q = C x + D v, so
-    q = (I - D M)^-1 (C x + D N u); the outputs are ``output_map @ [q; v]``.
-    """
-    blocks = ic.syslist
-    A = _block_diag([np.asarray(b.A, dtype=float) for b in blocks])
-    B = _block_diag([np.asarray(b.B, dtype=float) for b in blocks])
-    C = _block_diag([np.asarray(b.C, dtype=float) for b in blocks])
-    D = _block_diag([np.asarray(b.D, dtype=float) for b in blocks])
-    M = np.asarray(ic.connect_map, dtype=float)
-    N = np.asarray(ic.input_map, dtype=float)
-    O = np.asarray(ic.output_map, dtype=float)
-    L = _loop_matrix(ic, D, M)
-    Lx = np.linalg.solve(L, C)                     # q = Lx x + Lu u
-    Lu = np.linalg.solve(L, D @ N)
-    Vx, Vu = M @ Lx, M @ Lu + N                    # v = Vx x + Vu u
-    Ox, Ov = O[:, :D.shape[0]], O[:, D.shape[0]:]
-    if ic.ninputs == 0:
-        # python-control has no state space without inputs
-        Ac, Cc = A + B @ Vx, Ox @ Lx + Ov @ Vx
-        return ct.nlsys(lambda t, x, u, p: Ac @ x, lambda t, x, u, p: Cc @ x,
-                        inputs=0, outputs=ic.output_labels,
-                        states=ic.state_labels, name=ic.name, dt=ic.dt)
-    return ct.ss(A + B @ Vx, B @ Vu, Ox @ Lx + Ov @ Vx, Ox @ Lu + Ov @ Vu,
-                 inputs=ic.input_labels, outputs=ic.output_labels,
-                 states=ic.state_labels, name=ic.name, dt=ic.dt)
-
-
-def _loop_matrix(ic, D=None, M=None):
-    """I - D M of an interconnection of linear blocks (D: the members'
-    feedthroughs, M: the connections), or a ValueError naming the blocks
-    of an ill-posed algebraic loop (I - D M singular)."""
-    if D is None:
-        D = _block_diag([np.asarray(b.D, dtype=float) for b in ic.syslist])
-        M = np.asarray(ic.connect_map, dtype=float)
-    L = np.eye(D.shape[0]) - D @ M
-    if L.size and np.linalg.cond(L) > 1e12:
-        null = np.linalg.svd(L)[2][-1]
-        names = [b.name for b, o0 in zip(ic.syslist, ic.output_offset)
-                 if np.any(np.abs(null[o0:o0 + b.noutputs]) > 1e-8)]
-        raise ValueError(
-            f"ill-posed algebraic loop through {names}: the loop of direct "
-            "feedthroughs has gain 1 (I - D singular), so its signals are "
-            "not determined; add dynamics or change a gain in the loop")
-    return L
-
-
-def _block_diag(mats):
-    """Block-diagonal stack of dense matrices (any of them may be empty)."""
-    rows = sum(m.shape[0] for m in mats)
-    cols = sum(m.shape[1] for m in mats)
-    out = np.zeros((rows, cols))
-    r = c = 0
-    for m in mats:
-        out[r:r + m.shape[0], c:c + m.shape[1]] = m
-        r, c = r + m.shape[0], c + m.shape[1]
-    return out
 
 
 def _stand_in(core):
@@ -772,3 +587,129 @@ def _same_name(core, member):
             return core
         return core.copy(name=member.name)
     return member
+
+
+def _result_class(*operands):
+    """The class that wraps an algebra result: that of the first delayed
+    operand (`DelaySystem` when there is none)."""
+    return next((type(s) for s in operands if isinstance(s, DelaySystem)),
+                DelaySystem)
+
+
+def feedback(sys1, sys2=1, sign=-1, **kwargs) -> DelaySystem:
+    """Feedback interconnection ``y = sys1(u + sign * sys2(y))``, exact.
+
+    As `control.feedback`, for any mix of delayed systems, python-control
+    systems (``ct.tf``, ``ct.ss``, ``ct.nlsys``), scalars and arrays in
+    either place.
+
+    Parameters
+    ----------
+    sys1 : DelaySystem, python-control system, scalar or array
+        The forward path.
+    sys2 : DelaySystem, python-control system, scalar or array, optional
+        The feedback path (default 1: unity feedback).  A scalar k stands
+        for k I of the size the loop needs.
+    sign : float, optional
+        Gain of the feedback path: -1 (default) negative, +1 positive.
+    name, inputs, outputs, states : optional
+        Names of the result, as in `control.feedback` (default: the
+        signals of `sys1` and a generated name ``sys[k]``).
+
+    Returns
+    -------
+    DelaySystem
+        Its core joins the cores of `sys1` and `sys2` in the loop; its
+        channels are those of `sys1` then `sys2`.
+
+    Raises
+    ------
+    ValueError
+        If `sys1` does not have as many inputs as `sys2` has outputs, or
+        as many outputs as `sys2` has inputs (python-control's message), or
+        if a loop of direct feedthroughs of linear blocks is ill-posed.
+
+    Notes
+    -----
+    A loop of direct feedthroughs (``D1 D2 != 0``) is closed exactly when
+    every core is linear; with a nonlinear core it is left to
+    python-control, which solves it when the system is evaluated.  A
+    SISO system is not promoted to a MIMO one (python-control's state-space
+    algebra does that for transfer functions and state spaces): the sizes
+    must match.
+    """
+    new = _result_class(sys1, sys2)._from_parts(
+        *_algebra.feedback(sys1, sys2, sign))
+    if kwargs:
+        new.update_names(**kwargs)
+    return new
+
+
+def series(*sys, **kwargs) -> DelaySystem:
+    """Series interconnection ``sysn * ... * sys2 * sys1`` (`sys1` applied
+    first), exact; as `control.series` for delayed systems, python-control
+    systems, scalars and arrays.
+
+    Parameters
+    ----------
+    *sys : DelaySystem, python-control system, scalar or array
+        The systems in signal order (at least one a system).
+    name, inputs, outputs, states : optional
+        Names of the result (default: the inputs of `sys1`, the outputs of
+        the last system and a generated name ``sys[k]``).
+
+    Returns
+    -------
+    DelaySystem
+
+    Notes
+    -----
+    Sizes must match (no promotion of SISO systems; a scalar is a gain
+    k I).  Raises python-control's ValueError otherwise.
+    """
+    if not sys:
+        raise TypeError("series needs at least one system")
+    out = sys[0]
+    for nxt in sys[1:]:
+        out = _result_class(out, nxt)._from_parts(*_algebra.series(out, nxt))
+    if not isinstance(out, DelaySystem):
+        out = DelaySystem(_as_iosystem(out, "series"), [])
+    if kwargs:
+        out.update_names(**kwargs)
+    return out
+
+
+def parallel(*sys, **kwargs) -> DelaySystem:
+    """Parallel interconnection ``sys1 + sys2 + ... + sysn`` (the same
+    inputs fed to all, outputs added), exact; as `control.parallel` for
+    delayed systems, python-control systems, scalars and arrays.
+
+    Parameters
+    ----------
+    *sys : DelaySystem, python-control system, scalar or array
+        The summands (at least one a system); write ``-sys2`` for a
+        difference.
+    name, inputs, outputs, states : optional
+        Names of the result (default: the signals of the first system and
+        a generated name ``sys[k]``).
+
+    Returns
+    -------
+    DelaySystem
+
+    Notes
+    -----
+    A scalar k added to a MIMO system adds k to every entry (as
+    python-control's state-space sum); sizes must otherwise match.
+    """
+    if not sys:
+        raise TypeError("parallel needs at least one system")
+    out = sys[0]
+    for nxt in sys[1:]:
+        out = _result_class(out, nxt)._from_parts(
+            *_algebra.parallel(out, nxt))
+    if not isinstance(out, DelaySystem):
+        out = DelaySystem(_as_iosystem(out, "parallel"), [])
+    if kwargs:
+        out.update_names(**kwargs)
+    return out

@@ -1,0 +1,222 @@
+"""Joining (core, delays) pairs into one bigger core: the step shared by
+`interconnect` and the block-diagram algebra (``*``, ``+``, ``-``,
+``feedback``).
+
+A member is a python-control system or a *delayed* system: any object with
+a delay-free ``core`` (inputs ``[u; w]``, outputs ``[y; z]``) and its
+``delays`` (one per channel).  Such members are recognised by these two
+attributes, not by their class, so that this module sits below the one that
+defines `DelaySystem` (imports point downward only).  Joining the members
+puts their cores side by side in one python-control interconnection and
+appends every member's channels after the external signals; when all cores
+are linear the result is closed into one exact state space, algebraic loops
+of direct feedthrough included (ill-posed loops are refused).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import control as ct
+
+__all__: list[str] = []
+
+#: Base names of the channel signals of a core (``w$[k]`` in, ``z$[k]`` out).
+#: The ``$`` marks them as generated, as python-control's own ``$copy``; it
+#: keeps them apart from user signal names in implicit interconnection.
+CHANNEL_IN = "w$"
+CHANNEL_OUT = "z$"
+
+
+def _channel_labels(base: str, n: int, start: int = 0) -> list[str]:
+    return [f"{base}[{k}]" for k in range(start, start + n)]
+
+
+def lft_parts(sys):
+    """``(core, delays)`` of a delayed system (an object with a ``core``
+    and ``delays``, as `DelaySystem`), or None for anything else."""
+    core = getattr(sys, "core", None)
+    delays = getattr(sys, "delays", None)
+    if core is None or delays is None or not isinstance(
+            core, ct.InputOutputSystem):
+        return None
+    return core, np.asarray(delays, dtype=float)
+
+
+def join(members, connect, inmap, outmap, *, inputs, outputs, name=None):
+    """The ``(core, delays)`` of an interconnection of `members`.
+
+    Parameters
+    ----------
+    members : list
+        python-control state-space / nonlinear systems or delayed systems
+        (see `lft_parts`); transfer functions must be converted before.
+    connect : (sum of member inputs, sum of member outputs) array
+        Member input i is the sum of ``connect[i, j]`` times member output j
+        (external signals only: the members' channels stay closed through
+        their own delays).
+    inmap : (sum of member inputs, len(inputs)) array
+        How the new system's inputs drive the member inputs.
+    outmap : (len(outputs), sum of member outputs + sum of member inputs)
+        The new system's outputs as combinations of the member outputs and
+        member inputs.
+    inputs, outputs : list of str
+        External signal names of the result.
+    name : str, optional
+        Name of the result (default: python-control's generated 'sys[k]').
+
+    Returns
+    -------
+    (core, delays)
+        A core with inputs ``[u; w]`` and outputs ``[y; z]`` (the channels
+        of the members in their order) and the delays of those channels.
+        A plain `control.StateSpace` when every core is linear.
+
+    Notes
+    -----
+    The joined core has no parameters of its own (``params={}``): each
+    member keeps its own defaults, so that same-named parameters of
+    different members do not overwrite each other (python-control merges
+    them into one namespace).  Parameters passed when the result is
+    evaluated still reach every member, as in python-control.
+    """
+    cores, chans, delays = [], [], []
+    nu, ny = [], []
+    for isys, m in enumerate(members):
+        parts = lft_parts(m)
+        core, tau = parts if parts is not None else (m, np.zeros(0))
+        cores.append(core)
+        nu.append(core.ninputs - tau.size)
+        ny.append(core.noutputs - tau.size)
+        chans.extend((isys, nu[-1] + k, ny[-1] + k) for k in range(tau.size))
+        delays.extend(tau.tolist())
+    # expansions: external member signals -> all core signals
+    in_off = np.cumsum([0] + [c.ninputs for c in cores])
+    out_off = np.cumsum([0] + [c.noutputs for c in cores])
+    Ein = np.zeros((in_off[-1], sum(nu)))
+    Eout = np.zeros((out_off[-1], sum(ny)))
+    ei = eo = 0
+    for i in range(len(cores)):
+        Ein[in_off[i] + np.arange(nu[i]), ei + np.arange(nu[i])] = 1.0
+        Eout[out_off[i] + np.arange(ny[i]), eo + np.arange(ny[i])] = 1.0
+        ei, eo = ei + nu[i], eo + ny[i]
+    outmap = np.asarray(outmap, dtype=float)
+    states = [s for c in cores for s in c.state_labels]
+    core = close(cores, chans, Ein @ np.asarray(connect, float) @ Eout.T,
+                 Ein @ np.asarray(inmap, float),
+                 np.hstack([outmap[:, :sum(ny)] @ Eout.T,
+                            outmap[:, sum(ny):] @ Ein.T]),
+                 inputs=list(inputs), outputs=list(outputs),
+                 states=states if len(set(states)) == len(states) else None,
+                 params={}, name=name, exact=True)
+    return core, np.asarray(delays, dtype=float)
+
+
+def close(subs, chans, connect_map, input_map, output_map, *, inputs,
+          outputs, states=None, params=None, dt=None, name=None,
+          exact=False):
+    """The core of an interconnection of the member cores `subs` with the
+    channels `chans` appended after the external signals.
+
+    `connect_map`, `input_map` and `output_map` are python-control's maps
+    of the interconnection over all member signals (channels included,
+    left unconnected); ``chans[c] = (member, core input of w, core output
+    of z)``.  With all members linear the result is a state space: a
+    ``LinearICSystem`` (unless `exact`), else, or when python-control
+    finds an algebraic loop, the exact closed form of `_closed_linear`.
+    """
+    n_sub_in = sum(s.ninputs for s in subs)
+    n_sub_out = sum(s.noutputs for s in subs)
+    in_off = np.cumsum([0] + [s.ninputs for s in subs])
+    out_off = np.cumsum([0] + [s.noutputs for s in subs])
+    nd = len(chans)
+    W = np.zeros((n_sub_in, nd))
+    Z = np.zeros((nd, n_sub_out + n_sub_in))
+    for c, (isys, iw, iz) in enumerate(chans):
+        W[in_off[isys] + iw, c] = 1.0
+        Z[c, out_off[isys] + iz] = 1.0
+    kw = {} if states is None else {"states": states}
+    if params is not None:
+        kw["params"] = params
+    new = ct.InterconnectedSystem(
+        subs, connections=[], inplist=[], outlist=[],
+        inputs=inputs + _channel_labels(CHANNEL_IN, nd),
+        outputs=outputs + _channel_labels(CHANNEL_OUT, nd), dt=dt,
+        name=name, warn_duplicate=False, **kw)
+    new.set_connect_map(np.asarray(connect_map, dtype=float).copy())
+    new.set_input_map(np.hstack([input_map, W]))
+    new.set_output_map(np.vstack([output_map, Z]))
+    if not all(isinstance(s, ct.StateSpace) for s in subs):
+        return new
+    if exact:
+        return _closed_linear(new)
+    _loop_matrix(new)
+    try:
+        return ct.LinearICSystem(new, None)
+    except (ct.ControlDimension, RuntimeError, ValueError) as err:
+        if isinstance(err, RuntimeError) and \
+                "algebraic loop" not in str(err):
+            raise
+        return _closed_linear(new)
+
+
+def _closed_linear(ic):
+    """The exact state space of an interconnection of linear blocks,
+    loops of direct feedthrough included (where they are well posed).
+
+    With the members' stacked matrices (A, B, C, D), sub-inputs v and
+    sub-outputs q: v = M q + N u, q = C x + D v, so
+    q = (I - D M)^-1 (C x + D N u); the outputs are ``output_map @ [q; v]``.
+    """
+    blocks = ic.syslist
+    A = _block_diag([np.asarray(b.A, dtype=float) for b in blocks])
+    B = _block_diag([np.asarray(b.B, dtype=float) for b in blocks])
+    C = _block_diag([np.asarray(b.C, dtype=float) for b in blocks])
+    D = _block_diag([np.asarray(b.D, dtype=float) for b in blocks])
+    M = np.asarray(ic.connect_map, dtype=float)
+    N = np.asarray(ic.input_map, dtype=float)
+    O = np.asarray(ic.output_map, dtype=float)
+    L = _loop_matrix(ic, D, M)
+    Lx = np.linalg.solve(L, C)                     # q = Lx x + Lu u
+    Lu = np.linalg.solve(L, D @ N)
+    Vx, Vu = M @ Lx, M @ Lu + N                    # v = Vx x + Vu u
+    Ox, Ov = O[:, :D.shape[0]], O[:, D.shape[0]:]
+    if ic.ninputs == 0:
+        # python-control has no state space without inputs
+        Ac, Cc = A + B @ Vx, Ox @ Lx + Ov @ Vx
+        return ct.nlsys(lambda t, x, u, p: Ac @ x, lambda t, x, u, p: Cc @ x,
+                        inputs=0, outputs=ic.output_labels,
+                        states=ic.state_labels, name=ic.name, dt=ic.dt)
+    return ct.ss(A + B @ Vx, B @ Vu, Ox @ Lx + Ov @ Vx, Ox @ Lu + Ov @ Vu,
+                 inputs=ic.input_labels, outputs=ic.output_labels,
+                 states=ic.state_labels, name=ic.name, dt=ic.dt)
+
+
+def _loop_matrix(ic, D=None, M=None):
+    """I - D M of an interconnection of linear blocks (D: the members'
+    feedthroughs, M: the connections), or a ValueError naming the blocks
+    of an ill-posed algebraic loop (I - D M singular)."""
+    if D is None:
+        D = _block_diag([np.asarray(b.D, dtype=float) for b in ic.syslist])
+        M = np.asarray(ic.connect_map, dtype=float)
+    L = np.eye(D.shape[0]) - D @ M
+    if L.size and np.linalg.cond(L) > 1e12:
+        null = np.linalg.svd(L)[2][-1]
+        names = [b.name for b, o0 in zip(ic.syslist, ic.output_offset)
+                 if np.any(np.abs(null[o0:o0 + b.noutputs]) > 1e-8)]
+        raise ValueError(
+            f"ill-posed algebraic loop through {names}: the loop of direct "
+            "feedthroughs has gain 1 (I - D singular), so its signals are "
+            "not determined; add dynamics or change a gain in the loop")
+    return L
+
+
+def _block_diag(mats):
+    """Block-diagonal stack of dense matrices (any of them may be empty)."""
+    rows = sum(m.shape[0] for m in mats)
+    cols = sum(m.shape[1] for m in mats)
+    out = np.zeros((rows, cols))
+    r = c = 0
+    for m in mats:
+        out[r:r + m.shape[0], c:c + m.shape[1]] = m
+        r, c = r + m.shape[0], c + m.shape[1]
+    return out
