@@ -23,14 +23,17 @@ from dde_models import scalar, chain_adjacency, paper_consensus, lambert_roots
 def test_lambert_w_roots(a, b, tau):
     r = characteristic_roots(scalar(a, b, tau), real_min=-4.0)
     assert isinstance(r, CharacteristicRoots)
-    exact = lambert_roots(a, b, tau, r.real_min)
+    assert r.complete and r.real_min == -4.0
+    # enough branches: the chains reach Re = -4 at |Im| ~ |b| e^{4 tau}
+    exact = lambert_roots(a, b, tau, r.real_min, kmax=3000)
     # every exact root in the guaranteed region is found, nothing else
     assert len(r.roots) == exact.size
     for e in exact:
         assert np.min(np.abs(r.roots - e)) < 1e-10 * max(1, abs(e))
     for z in r.roots:
         assert np.min(np.abs(exact - z)) < 1e-10 * max(1, abs(z))
-    assert r.residuals.max() < 1e-13
+    # rounding of e^{-lambda tau} grows with |lambda tau| (the phase)
+    assert np.all(r.residuals < 1e-15 * (100 + np.abs(r.roots) * tau))
     # rightmost first; spectral abscissa = principal branch
     assert r.roots[0].real == pytest.approx(r.roots.real.max())
     assert spectral_abscissa(scalar(a, b, tau)) == pytest.approx(
@@ -104,6 +107,7 @@ def test_consensus_all_delayed_structural_root_and_critical_delay():
     assert r.n_structural == 1
     assert r.structural.sum() == 1 and abs(r.roots[r.structural][0]) < 1e-12
     assert r.stable_except_structural and not r.stable
+    assert r.verdict == "marginal"          # the agreement mode, at 0
     with pytest.raises(ValueError, match="structural root"):
         is_stable(sys_)
     assert is_stable(sys_, exclude_structural=True)
@@ -276,7 +280,7 @@ def test_error_paths():
     s = scalar(0.0, -1.0, 1.0)
     with pytest.raises(TypeError, match="unexpected keyword"):
         characteristic_roots(s, bogus=1)
-    with pytest.raises(ValueError, match="num must be a positive integer"):
+    with pytest.raises(ValueError, match="num must be >= 1"):
         characteristic_roots(s, num=0)
     with pytest.raises(ValueError, match="real_min must be finite"):
         characteristic_roots(s, real_min=np.nan)

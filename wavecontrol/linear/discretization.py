@@ -10,9 +10,18 @@ This module holds what that needs and nothing else:
   the degree N, as in Wu & Michiels, J. Comput. Appl. Math. 236, 2012; a
   heuristic bound for neutral systems) and the strong spectral abscissa of
   the delay-difference part of a neutral system;
+- a tighter box from the loop gain (`_tight_box`: Hamiltonian crossings of
+  ``||diag(e^{-x tau}) C2 (s - A)^-1 B2|| = 1`` on vertical lines, Boyd,
+  Balakrishnan & Kabamba 1989), used when the norm box asks for too large
+  a degree (a fast pole or mode far from the rightmost roots);
 - the discretised generator, dense (a generalised eigenproblem for neutral /
   delay-algebraic systems) or as a shift-invert operator for ARPACK, and the
-  eigenvalues of it that resolve a half plane (`_ig_eigenvalues`);
+  eigenvalues of it that resolve a half plane (`_ig_eigenvalues`): one
+  discretisation when it fits, else (retarded) dense discretisations of the
+  frequency-shifted system ``y = e^{-sigma t} x`` tiling the root box along
+  the imaginary axis (`_frequency_tiles`), else the largest discretisation
+  allowed with the part of the half plane it resolves reported.  Every
+  loop is bounded (tile count, shifts, bisections) and honours a deadline;
 - the exact lifted (shift-register) state matrix in discrete time.
 
 Newton refinement, the result type and the public functions are in
@@ -23,7 +32,9 @@ use the bounds and the strong abscissa directly.
 from __future__ import annotations
 
 import math
+import time
 import warnings
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg as sla
@@ -34,8 +45,12 @@ from scipy.special import ive
 
 __all__: list = []
 
-_N_CAP_DENSE = 160     # largest Chebyshev degree
-_N_CAP_SPARSE = 80
+_N_CAP_DENSE = 160     # largest Chebyshev degree of one dense generator
+_N_CAP_SPARSE = 80     # ... of one ARPACK (shift-invert) generator
+_N_TILES = (48, 64, 96, 128, 160)   # degrees tried for frequency tiles
+_MAX_TILES = 400       # frequency-shifted tiles per half plane (60: ARPACK)
+_TIGHT_MAX = 300       # largest n, m for the loop-gain box (Hamiltonian)
+_MAX_SIZE = 200_000    # default largest dimension of a discretised generator
 _IG_TOL = 1e-10        # target interpolation accuracy of e^{lambda theta}
 
 
@@ -76,17 +91,53 @@ def _bary(x, xs):
     return L
 
 
+def _log_iv(nu, x):
+    """log I_nu(x) for x > 0: from `ive` while it does not underflow, else
+    Debye's uniform asymptotic expansion (relative error O(1/nu), far below
+    what the degree choice needs)."""
+    with np.errstate(all="ignore"):
+        v = float(ive(nu, x))
+    if v > 1e-290:
+        return math.log(v) + x
+    z = x / nu
+    sq = math.sqrt(1.0 + z * z)
+    eta = sq + math.log(z / (1.0 + sq))
+    return nu * eta - 0.5 * math.log(2 * math.pi * nu) - 0.5 * math.log(sq)
+
+
 def _degree_for_radius(R, cap):
     """Smallest Chebyshev degree resolving e^{c t}, |c| <= R, on [-1, 1]:
-    the Chebyshev coefficients of e^{ct} are bounded by 2 I_k(|c|)."""
+    the Chebyshev coefficients of e^{ct} are bounded by 2 I_k(|c|).
+    Returns cap + 1 when no degree <= cap does."""
     if R <= 0:
         return 4
-    for N in range(6, cap + 1):
-        with np.errstate(all="ignore"):
-            lg = math.log(max(ive(N + 1, R), 1e-300)) + R
-        if lg + math.log(2) < math.log(_IG_TOL):
+    target = math.log(_IG_TOL) - math.log(2)
+    # below N + 1 = R the coefficients are far above the target
+    # (log I_R(R) > 0.53 R - log(2 pi R) / 2 > -23), so start there
+    for N in range(max(6, int(R) - 1), int(cap) + 1):
+        if _log_iv(N + 1, R) < target:
             return max(N + 2, 8)
-    return cap + 1
+    return int(cap) + 1
+
+
+def _radius_for_degree(N):
+    """Largest R (up to 1e-6 relative) with `_degree_for_radius(R) <= N`:
+    the radius, in units of 2 / tau_max, of the disc of exponents e^{lam
+    theta} that the degree-N collocation resolves (0 if none)."""
+    if _degree_for_radius(1e-9, N) > N:
+        return 0.0
+    lo, hi = 0.0, float(N)
+    if _degree_for_radius(hi, N) <= N:
+        return hi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _degree_for_radius(mid, N) <= N:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-6 * hi:
+            break
+    return lo
 
 
 # ---------------------------------------------------------------------------
@@ -135,10 +186,112 @@ def _box(lft, r):
         if f(r) >= 0:
             xmax = r                      # no root with Re > r at all
         else:
-            xmax = brentq(f, r, xmax + 1e-12, xtol=1e-12 * max(1, abs(r)))
+            try:
+                xmax = brentq(f, r, xmax + 1e-12,
+                              xtol=1e-12 * max(1, abs(r)), maxiter=500)
+            except RuntimeError:          # keep the (valid) looser bound
+                pass
             xmax += 1e-9 * max(1.0, abs(xmax))
     radius = math.hypot(max(abs(r), abs(xmax)), ymax)
     return xmax, ymax, min(radius, _row_bound(lft, r))
+
+
+def _crossings(A, B, C):
+    """Frequencies w >= 0 at which a singular value of C (jw - A)^-1 B
+    equals 1: the imaginary eigenvalues of the Hamiltonian [[A, B B^H],
+    [-C^H C, -A^H]] (Boyd, Balakrishnan & Kabamba, Math. Control Signals
+    Systems 2, 1989).  Eigenvalues within 1e-7 (relative) of the axis are
+    taken as imaginary: more crossings, a larger (safe) bound."""
+    Hm = np.block([[A, B @ B.conj().T], [-C.conj().T @ C, -A.conj().T]])
+    if not np.all(np.isfinite(Hm)):
+        return None
+    ev = np.linalg.eigvals(Hm)
+    scale = max(1.0, float(np.abs(ev).max()) if ev.size else 1.0)
+    on = np.abs(ev.real) <= 1e-7 * scale
+    return np.abs(ev.imag[on])
+
+
+def _tight_box(lft, r, box=None):
+    """Box ``r <= Re <= x*``, ``|Im| <= y*`` of the roots with Re >= r
+    (retarded), from the loop gain: a root needs ``||G(s)|| >= 1``, ``G(s)
+    = diag(e^{-s tau}) C2 (s - A)^-1 B2`` (analytic off eig(A), -> 0).
+    x*: bisection for a line Re = x > alpha(A) without Hamiltonian
+    crossings (maximum modulus: no root right of it).  y*: above the
+    crossings on Re = r and Re = x* and eig(A) in the strip; the sides Im =
+    +-y* are checked on 257 samples (the heuristic part).  Returns (x*, y*,
+    radius) like `_box`, or None."""
+    box = box or _box(lft, r)
+    if not all(np.isfinite(box)) or lft.m == 0:
+        return None
+    A, B2, C2, tau = lft.A, lft.B2, lft.C2, lft.tau
+    n = lft.n
+    eA = np.linalg.eigvals(A)
+    alpha = float(eA.real.max())
+
+    def cross(x):
+        with np.errstate(over="ignore"):
+            D = np.exp(-x * tau)
+        if not np.all(np.isfinite(D)):
+            return None
+        return _crossings(A - x * np.eye(n), B2, D[:, None] * C2)
+
+    lo = max(r, alpha + 1e-9 * max(1.0, abs(alpha)))
+    hi = box[0]
+    if hi <= lo:
+        xmax = max(hi, r)
+    else:
+        c = cross(lo)
+        if c is None:
+            return None
+        if c.size == 0:
+            xmax = lo
+        else:
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                c = cross(mid)
+                if c is None:
+                    return None
+                if c.size:
+                    lo = mid
+                else:
+                    hi = mid
+                if hi - lo <= 1e-9 * max(1.0, abs(hi)):
+                    break
+            xmax = hi
+    xmax = min(xmax, box[0]) if xmax > r else xmax
+    c, c2 = cross(r), cross(max(xmax, r))
+    if c is None or c2 is None:
+        return None
+    c = np.concatenate([c, c2])
+    strip = eA[(eA.real >= r - 1e-9) & (eA.real <= xmax + 1e-9)]
+    y = max([0.0] + list(c) + list(np.abs(strip.imag)))
+    y = y * (1 + 1e-6) + 1e-6 / tau.max()
+    xs = np.linspace(r, max(xmax, r), 257)
+    with np.errstate(over="ignore"):
+        Ds = np.exp(-np.outer(xs, tau))
+    if not np.all(np.isfinite(Ds)):
+        return None
+    eye = np.eye(n)
+    for _ in range(40):
+        if y >= box[1]:
+            return box
+        S = (xs + 1j * y)[:, None, None] * eye - A          # (257, n, n)
+        try:
+            Hs = np.linalg.solve(S, np.broadcast_to(B2, (xs.size,) +
+                                                    B2.shape))
+        except np.linalg.LinAlgError:
+            y *= 1.25
+            continue
+        G = (Ds[:, :, None] * C2) @ Hs
+        if np.all(np.isfinite(G)) and \
+                np.linalg.svd(G, compute_uv=False)[:, 0].max() < 0.999:
+            break
+        y *= 1.25
+    else:
+        return box
+    y = min(y, box[1])
+    radius = math.hypot(max(abs(r), abs(xmax)), y)
+    return xmax, y, min(radius, box[2])
 
 
 def _neutral_bound(lft, r):
@@ -237,9 +390,10 @@ def _ig_dense(lft, N):
     Dt = (2.0 / tmax) * D
     xs = 1.0 - 2.0 * lft.tau / tmax            # -tau_c mapped to [-1, 1]
     Lc = _bary(x, xs)                           # (m, N+1)
+    dtype = np.result_type(lft.A, lft.B2, lft.C2, lft.D22, float)
     if not lft.neutral:
         dim = n * (N + 1)
-        L = np.zeros((dim, dim))
+        L = np.zeros((dim, dim), dtype=dtype)
         for j in range(N + 1):
             L[:n, j * n:(j + 1) * n] = (lft.B2 * Lc[:, j]) @ lft.C2
         L[:n, :n] += lft.A
@@ -247,7 +401,7 @@ def _ig_dense(lft, N):
         return L, None
     q = n + m
     dim = q * (N + 1)
-    L = np.zeros((dim, dim))
+    L = np.zeros((dim, dim), dtype=dtype)
     Mm = np.eye(dim)
     L[:n, :n] = lft.A
     L[:n, n:q] = lft.B2
@@ -322,86 +476,344 @@ def _lifted_discrete(lft):
     return M
 
 
-def _ig_eigenvalues(lft, region, N, dense_max, num, strong):
+# ---------------------------------------------------------------------------
+# the eigenvalues that resolve a half plane
+# ---------------------------------------------------------------------------
+
+class _Deadline:
+    """Wall-clock limit of one root search (`timeout` seconds, or none)."""
+
+    def __init__(self, timeout=None):
+        self.timeout, self.hit = timeout, False
+        self.t_end = None if timeout is None else time.monotonic() + timeout
+
+    def passed(self):
+        return self.t_end is not None and time.monotonic() > self.t_end
+
+
+@dataclass
+class _IGResult:
+    """Eigenvalues `ev` (degree `N`) resolving ``Re >= region``, ``|Im| <=
+    imag_max``; `complete` (else `reason`) and `method`."""
+    ev: np.ndarray
+    N: int
+    region: float
+    complete: bool
+    method: str
+    reason: str = ""
+    imag_max: float = math.inf
+
+
+def _shift_lft(lft, sigma):
+    """The system of y = e^{-sigma t} x: its roots are those of `lft` minus
+    sigma, exactly (y' = (A - sigma) y + B2 e^{-sigma tau} C2 y(t - tau);
+    for D22 != 0 the channel rows are scaled instead)."""
+    with np.errstate(over="ignore"):
+        e = np.exp(-sigma * lft.tau)
+    A = lft.A - sigma * np.eye(lft.n)
+    if lft.neutral:
+        return replace(lft, A=A, C2=e[:, None] * lft.C2,
+                       D22=e[:, None] * lft.D22)
+    return replace(lft, A=A, B2=lft.B2 * e)
+
+
+def _dense_eigs(lft, N):
+    L, M = _ig_dense(lft, N)
+    if not np.all(np.isfinite(L)):
+        return np.zeros(0, complex)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ev = sla.eigvals(L, M, check_finite=False) if M is not None \
+            else sla.eigvals(L, check_finite=False)
+    return ev[np.isfinite(ev)]
+
+
+def _ig_eigenvalues(lft, region, N, dense_max, num, strong,
+                    max_size=_MAX_SIZE, deadline=None, partial=True):
     """Eigenvalues of the discretised generator resolving Re >= region.
 
-    Returns (ev, N, region_guaranteed, complete, method)."""
+    One dense discretisation when the degree the a-priori bound asks for
+    fits (dimension <= dense_max), one ARPACK shift-invert discretisation
+    when it fits `max_size` (large retarded systems), else (retarded)
+    frequency-shifted dense tiles along the imaginary axis, else the largest
+    discretisation allowed with the resolved part of the region reported.
+    Every loop is bounded.  Returns an `_IGResult`."""
     tmax = lft.tau.max()
     neutral = lft.neutral
     bound = _neutral_bound if neutral else _row_bound
     n_eq = lft.n + (lft.m if neutral else 0)
+    deadline = deadline or _Deadline()
+    kind = "DDAE" if neutral else "DDE"
+
+    boxes = {}
+
+    def boxf(r):                      # the tighter box once one is needed
+        if tight and r not in boxes:
+            b = _box(lft, r)
+            boxes[r] = _tight_box(lft, r, b) or b
+        return boxes[r] if tight else _box(lft, r)
+    tight = False
 
     def degree(r, cap):
-        rho = bound(lft, r) if neutral else _box(lft, r)[2]
+        rho = bound(lft, r) if neutral else boxf(r)[2]
         if not np.isfinite(rho):
             return None
         return _degree_for_radius(rho * tmax / 2, cap)
 
-    complete = True
-    if N is None:
-        Nreq = degree(region, _N_CAP_DENSE)
-        sparse = (not neutral) and (Nreq is None or
-                                    n_eq * (min(Nreq, _N_CAP_DENSE) + 1)
-                                    > dense_max)
-        cap = _N_CAP_SPARSE if sparse else \
-            max(8, min(_N_CAP_DENSE, dense_max // max(1, n_eq) - 1))
-        Nreq = degree(region, cap)
-        if Nreq is None or Nreq > cap:
-            complete = False           # shrink the region the cap resolves
-            lo, hi = region, max(region + 1.0, 1.0)
-            while degree(hi, cap) is None or degree(hi, cap) > cap:
-                hi = hi + 10.0 / tmax
-            for _ in range(50):
-                mid = 0.5 * (lo + hi)
-                d = degree(mid, cap)
-                if d is None or d > cap:
-                    lo = mid
-                else:
-                    hi = mid
-            region, N = hi, cap
-        else:
-            N = Nreq
-    else:
+    def resolved(Nd):                 # radius of |lambda| resolved by Nd
+        return 2.0 * _radius_for_degree(Nd) / tmax
+
+    def use_sparse(Nd):
+        dim = n_eq * (Nd + 1)
+        return (not neutral) and dim > dense_max and dim > 60
+
+    def one(Nd, r, complete, reason="", imag_max=math.inf):
+        dim = n_eq * (Nd + 1)
+        if use_sparse(Nd):
+            return _arpack_tiles(lft, Nd, r, num, complete, reason,
+                                 imag_max, deadline, boxf(r))
+        ev = _dense_eigs(lft, Nd)
+        return _IGResult(ev, Nd, r, complete,
+                         f"Chebyshev collocation of the {kind} generator "
+                         f"(dense, dim {dim}) + Newton", reason, imag_max)
+
+    if N is not None:
         N = int(N)
-        sparse = (not neutral) and n_eq * (N + 1) > dense_max
+        if n_eq * (N + 1) > max_size:
+            raise ValueError(
+                f"characteristic_roots: N = {N} gives a discretised "
+                f"generator of dimension {n_eq * (N + 1)} > max_size = "
+                f"{max_size}; lower N or raise max_size")
         Nreq = degree(region, 10 ** 6)
         complete = Nreq is not None and N >= Nreq
+        reason = "" if complete else (
+            f"N = {N} is below the degree "
+            f"{'(unbounded)' if Nreq is None else Nreq} that the a-priori "
+            f"bound asks for to resolve every root with Re >= {region:.4g};"
+            f" only roots with |lambda| <= {resolved(N):.4g} are resolved")
+        return one(N, region, complete, reason,
+                   math.inf if complete else resolved(N))
+    ncap_d = min(_N_CAP_DENSE, dense_max // n_eq - 1)
+    ncap_s = min(_N_CAP_SPARSE, max_size // n_eq - 1)
+    Nreq = degree(region, max(ncap_d, ncap_s, 8))
+    if (Nreq is None or Nreq > max(ncap_d, ncap_s)) and not neutral and \
+            lft.n <= _TIGHT_MAX and lft.m <= _TIGHT_MAX:
+        tight = True                  # norms too coarse: the loop-gain box
+        Nreq = degree(region, max(ncap_d, ncap_s, 8))
+    if Nreq is not None and Nreq <= ncap_d:
+        return one(Nreq, region, True)
+    if Nreq is not None and Nreq <= ncap_s and use_sparse(Nreq):
+        return one(Nreq, region, True)
+    if not neutral:
+        nts = [d for d in _N_TILES if n_eq * (d + 1) <= min(dense_max,
+                                                            max_size)]
+        if nts:
+            return _frequency_tiles(lft, region, nts, deadline, partial,
+                                    boxf)
+        nts = [d for d in _N_TILES[:2] if n_eq * (d + 1) <= max_size]
+        if nts and n_eq * (nts[0] + 1) > 60:
+            return _frequency_tiles(lft, region, nts, deadline, partial,
+                                    boxf, sparse=True, num=num)
+    # the largest single discretisation allowed, the region it resolves
+    cap = ncap_d if (neutral or n_eq * (ncap_d + 1) >= n_eq * (ncap_s + 1)
+                     or ncap_s < 8) else ncap_s
+    if cap < 4:
+        raise ValueError(
+            f"characteristic_roots: a discretised generator of this system "
+            f"({n_eq} equations) needs dimension >= {5 * n_eq}; raise "
+            f"{'dense_max' if neutral or ncap_s < 8 else 'max_size'} (now "
+            f"{dense_max if neutral or ncap_s < 8 else max_size})")
+    rho_cap = resolved(cap)
+    step, hi = 1.0 / tmax, None
+    for _ in range(64):               # bounded: the box grows with |r| too
+        d = degree(region + step, cap)
+        if d is not None and d <= cap:
+            hi = region + step
+            break
+        if region + step > rho_cap:
+            break
+        step *= 2
+    if hi is not None:
+        lo = region + step / 2 if step > 1.0 / tmax else region
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            d = degree(mid, cap)
+            if d is None or d > cap:
+                lo = mid
+            else:
+                hi = mid
+        return one(cap, hi, False,
+                   f"the largest discretisation allowed (N = {cap}) "
+                   f"resolves only Re >= {hi:.4g}, not the requested "
+                   f"Re >= {region:.4g}")
+    rho = bound(lft, region) if neutral else boxf(region)[2]
+    return one(cap, region, False,
+               f"the a-priori bound on |lambda| for Re >= {region:.4g} "
+               f"({rho:.4g}) exceeds what the largest discretisation "
+               f"allowed (N = {cap}) resolves; only roots with |lambda| <= "
+               f"{rho_cap:.4g} are resolved", rho_cap)
+
+
+def _frequency_tiles(lft, region, degrees, deadline, partial=True,
+                     boxf=None, sparse=False, num=None):
+    """Retarded systems whose root box is too tall for one discretisation:
+    tile the box ``region <= Re <= x*``, ``0 <= Im <= y*`` with discs
+    around sigma_j = c + j y_j, each the dense discretisation (degree from
+    `degrees`) of the frequency-shifted system `_shift_lft(lft, sigma_j)`,
+    whose eigenvalues near 0 are the roots near sigma_j (`sparse`: the k
+    eigenvalues nearest 0 by ARPACK shift-invert, the disc cut to the
+    k-th of them, k doubled up to 800; at most 60 tiles).  With `partial`
+    False, a box needing too many tiles is not searched (empty result)."""
+    tmax = lft.tau.max()
+    boxf = boxf or (lambda rr: _box(lft, rr))
+    reason = ""
+    complete = True
+    r = region
+    xmax, ymax, _ = boxf(r)
+    rad = {d: 2.0 * _radius_for_degree(d) / tmax for d in degrees}
+    Nt = next((d for d in degrees
+               if np.isfinite(xmax) and rad[d] >= 1.25 * 0.5 *
+               (max(xmax, r + 0.1 / tmax) - r)), degrees[-1])
+    rho = rad[Nt]
+
+    def fits(rr):
+        xm, ym, _ = boxf(rr)
+        return np.isfinite(ym) and \
+            0.5 * (max(xm, rr + 0.1 / tmax) - rr) <= rho / 1.25
+    if not fits(r):                   # too wide: shrink (bounded search)
+        step, hi = 1.0 / tmax, None
+        for _ in range(64):
+            if fits(region + step):
+                hi = region + step
+                break
+            step *= 2
+        if hi is None:
+            return _IGResult(np.zeros(0, complex), Nt, region, False,
+                             "frequency tiles (none fitted)",
+                             "no frequency tile fits the root box", 0.0)
+        lo = region + step / 2 if step > 1.0 / tmax else region
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+        r = hi
+        complete = False
+        reason = (f"frequency tiles of degree {Nt} resolve only "
+                  f"Re >= {r:.4g}, not the requested Re >= {region:.4g}")
+        xmax, ymax, _ = boxf(r)
+    xmax = max(xmax, r + 0.1 / tmax)
+    c = 0.5 * (r + xmax)
+    h = 0.5 * (xmax - r)
+    hh = math.sqrt(rho * rho - h * h)
+    need = 1 + max(0, math.ceil((ymax - hh) / (1.9 * hh)))
+    cap = 60 if sparse else _MAX_TILES
+    if need > cap and not partial:
+        return _IGResult(np.zeros(0, complex), Nt, r, False,
+                         "frequency tiles (not run)",
+                         f"covering the root box of Re >= {r:.4g} (|Im| <= "
+                         f"{ymax:.4g}) needs {need} tiles > {cap}",
+                         0.0)
+    found, y, covered, ntile = [], 0.0, 0.0, 0
+    dim = lft.n * (Nt + 1)
+    k = min(dim - 2, max(30, 2 * (num or 20)))
+    kmax = min(dim - 2, 800)
+    stuck = ""
+    while covered < ymax:
+        if ntile >= cap or deadline.passed():
+            break
+        sigma = complex(c, y) if y else c
+        sl = _shift_lft(lft, sigma)
+        if not sparse:
+            mu = _dense_eigs(sl, Nt)
+            rad, half_h = rho, hh
+        else:
+            op = _IGShiftInvert(sl, Nt, 0.0)
+            lop = spla.LinearOperator(op.shape, matvec=op.matvec,
+                                      dtype=complex if y else float)
+            try:
+                nu = spla.eigs(lop, k=k, which="LM",
+                               return_eigenvectors=False, tol=1e-9,
+                               ncv=min(dim - 1, 2 * k + 1), maxiter=5000)
+            except spla.ArpackNoConvergence:
+                stuck = "ARPACK did not converge"
+                break
+            mu = 1.0 / nu
+            rad = min(rho, float(np.max(np.abs(mu))) * (1 - 1e-12))
+            gap = rad <= 1.01 * h or \
+                (y and y - math.sqrt(rad * rad - h * h) > covered)
+            if gap:                   # disc too small: more eigenvalues
+                if k < kmax:
+                    k = min(kmax, 2 * k)
+                    continue
+                stuck = f"ARPACK's k reached its cap {kmax}"
+                break
+            half_h = math.sqrt(rad * rad - h * h)
+        lam = sigma + mu
+        keep = np.abs(mu) <= rad
+        if y:
+            keep &= lam.imag >= covered
+        found.append(lam[keep])
+        covered = y + half_h
+        ntile += 1
+        y = covered + 0.9 * half_h
+    ev = np.concatenate(found) if found else np.zeros(0, complex)
+    imag_max = math.inf
+    if covered < ymax:
+        complete = False
+        why = (f"the timeout ({deadline.timeout:g} s) was reached"
+               if deadline.passed() else
+               stuck if stuck else
+               f"the tile cap ({cap}) was reached")
+        reason = ((reason + "; ") if reason else "") + (
+            f"every root with Re >= {r:.4g} has |Im| <= {ymax:.4g}, but "
+            f"only |Im| <= {covered:.4g} was searched: {why}")
+        imag_max = covered
+    method = (f"Chebyshev collocation of the frequency-shifted DDE "
+              f"generator ({ntile} {'ARPACK' if sparse else 'dense'} "
+              f"tiles of dim {dim} along Im in [0, {covered:.4g}]) + "
+              "Newton")
+    return _IGResult(ev, Nt, r, complete, method, reason, imag_max)
+
+
+def _arpack_tiles(lft, N, region, num, complete, reason, imag_max,
+                  deadline, box=None):
+    """ARPACK shift-invert, tiling the box that holds every root with
+    Re >= region (cut at |Im| <= imag_max) by disks {|lam - sigma_j| <=
+    d_j} of the k eigenvalues nearest each shift (upper half plane; the
+    spectrum is symmetric).  k is doubled up to 800, at most 60 shifts."""
+    tmax = lft.tau.max()
+    n_eq = lft.n
     dim = n_eq * (N + 1)
-    if not sparse:
-        L, M = _ig_dense(lft, N)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            ev = sla.eigvals(L, M, check_finite=False) if M is not None \
-                else sla.eigvals(L, check_finite=False)
-        ev = ev[np.isfinite(ev)]
-        method = (f"Chebyshev collocation of the "
-                  f"{'DDAE' if neutral else 'DDE'} generator (dense, "
-                  f"dim {dim}) + Newton")
-        return ev, N, region, complete, method
-    # ARPACK shift-invert, tiling the box that holds every root with
-    # Re >= region by disks {|lam - sigma_j| <= d_j} of the k eigenvalues
-    # nearest each shift (upper half plane; the spectrum is symmetric)
-    xmax, ymax, _ = _box(lft, region)
+    xmax, ymax, _ = box or _box(lft, region)
+    ymax = min(ymax, imag_max)
     xmax = max(xmax, region + 0.1 / tmax)
     c = 0.5 * (region + xmax)
     half = 0.5 * (xmax - region) * 1.001 + 1e-12
     k = min(dim - 2, max(30, 2 * (num or 20)))
     kmax = min(dim - 2, 800)
-    ops = {}
     found, y, covered, shifts = [], 0.0, 0.0, 0
-    while True:
+    op0 = None
+    why = ""
+    while True:                       # bounded: k <= kmax, shifts <= 60
+        if deadline.passed():
+            why = f"the timeout ({deadline.timeout:g} s) was reached"
+            break
         sigma = c + 1j * y
         if y == 0:
-            op = ops.get(0) or _IGShiftInvert(lft, N, c)
-            ops[0] = op
+            op0 = op0 or _IGShiftInvert(lft, N, c)
+            op = op0
             lop = spla.LinearOperator(op.shape, matvec=op.matvec,
                                       dtype=float)
         else:
             op = _IGShiftInvert(lft, N, sigma)
             lop = spla.LinearOperator(op.shape, matvec=op.matvec,
                                       dtype=complex)
-        mu = spla.eigs(lop, k=k, which="LM", return_eigenvectors=False,
-                       tol=1e-9, ncv=min(dim - 1, 2 * k + 1), maxiter=5000)
+        try:
+            mu = spla.eigs(lop, k=k, which="LM", return_eigenvectors=False,
+                           tol=1e-9, ncv=min(dim - 1, 2 * k + 1),
+                           maxiter=5000)
+        except spla.ArpackNoConvergence:
+            why = "ARPACK did not converge"
+            break
         shifts += 1
         ev = sigma + 1.0 / mu
         d = float(np.max(np.abs(ev - sigma)))
@@ -410,7 +822,7 @@ def _ig_eigenvalues(lft, region, N, dense_max, num, strong):
             if k < kmax:                   # disk too small: more of them
                 k = min(kmax, 2 * k)
                 continue
-            complete = False
+            why = f"k reached its cap {kmax}"
             break
         h = math.sqrt(d * d - half * half)
         # keep each eigenvalue once: the part of this disk above `covered`
@@ -418,14 +830,21 @@ def _ig_eigenvalues(lft, region, N, dense_max, num, strong):
         keep = inside & ((np.abs(ev.imag) >= covered) if y > 0 else True)
         found.append(ev[keep])
         covered = y + h
-        if covered >= ymax or shifts >= 60:
-            complete = complete and covered >= ymax
+        if covered >= ymax:
+            break
+        if shifts >= 60:
+            why = "60 shifts were used"
             break
         y = covered + 0.9 * h
     ev = np.concatenate(found) if found else np.zeros(0, complex)
+    if covered < ymax:
+        complete = False
+        reason = ((reason + "; ") if reason else "") + (
+            f"the shift-invert tiling covered |Im| <= {covered:.4g} of "
+            f"{ymax:.4g} only: {why}")
+        imag_max = min(imag_max, covered)
     method = (f"Chebyshev collocation of the DDE generator (ARPACK "
               f"shift-invert, {shifts} shifts, k = {k}, tiling Re in "
-              f"[{region:.3g}, {xmax:.3g}], Im in [0, {ymax:.3g}]; dim {dim})"
-              " + Newton")
-    return ev, N, region, complete, method
-
+              f"[{region:.3g}, {xmax:.3g}], Im in [0, {covered:.3g}]; dim "
+              f"{dim}) + Newton")
+    return _IGResult(ev, N, region, complete, method, reason, imag_max)

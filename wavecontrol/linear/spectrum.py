@@ -26,6 +26,11 @@ In discrete time the delays are whole numbers of samples and the
 characteristic roots are exactly the eigenvalues of the lifted (shift
 register) state matrix.
 
+Every search is bounded (sizes `dense_max`, `max_size`, a tile cap and an
+optional `timeout`); what cannot be covered is reported (`complete`,
+`reason`, `imag_max`), and stability verdicts are 'stable', 'marginal'
+(a root within `margin_tol` of the boundary), 'unstable' or 'unknown'.
+
 Here: `CharacteristicRoots`, the characteristic matrix with its Newton
 refinement, the solvers, and `characteristic_roots`, `spectral_abscissa`,
 `is_stable`; the discretisation internals are in `discretization`.
@@ -33,6 +38,8 @@ refinement, the solvers, and `characteristic_roots`, `spectral_abscissa`,
 
 from __future__ import annotations
 
+import math
+import numbers
 import warnings
 from dataclasses import dataclass, replace
 from typing import Optional
@@ -42,14 +49,16 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..core.arrays import positive_float, positive_int, _short
 from .lft import _LFT, _lft_data, _check_kwargs
 from .discretization import (_ig_eigenvalues, _lifted_discrete,
-                             _strong_abscissa)
+                             _strong_abscissa, _Deadline, _MAX_SIZE)
 
 __all__ = ["characteristic_roots", "spectral_abscissa", "is_stable",
            "CharacteristicRoots"]
 
 _DENSE_MAX = 1000      # largest discretised generator solved densely
+_MARGIN_TOL = 1e-9     # default width of the 'marginal' band
 
 
 # ---------------------------------------------------------------------------
@@ -83,9 +92,13 @@ class CharacteristicRoots:
         discrete time all roots with ``|z| >= real_min``), as far as the
         discretisation bound guarantees; see `complete`.
     complete : bool
-        False when the discretisation needed to guarantee the requested
-        region was capped (the region actually guaranteed is `real_min`)
-        or the sparse eigensolver did not cover it.
+        True when every root of the requested region (`real_min`, or the
+        `num` rightmost roots) is guaranteed listed, as far as the
+        discretisation bound guarantees.  False when the discretisation
+        needed was capped (the region guaranteed is then `real_min`, and
+        ``|Im| <= imag_max`` if that is finite), the eigensolver did not
+        cover the region, or the search ran out of time; `reason` says
+        which, in words.
     discretization : int
         Chebyshev degree N of the collocation (0 without delays; the lifted
         dimension in discrete time).
@@ -99,6 +112,24 @@ class CharacteristicRoots:
         robustly so, unless it is negative).  None for retarded systems.
     method : str
         How the roots were computed.
+    name : str
+        Name of the system.
+    reason : str
+        Why `complete` is False, or why fewer than `num` roots were
+        returned; empty otherwise.
+    imag_max : float
+        The search covered only ``|Im| <= imag_max`` (inf: no such limit).
+    margin_tol : float
+        Width of the band around the stability boundary in which a root is
+        called marginal (see `verdict`).
+
+    Notes
+    -----
+    The properties `verdict` ('stable', 'marginal', 'unstable' or
+    'unknown'), `stable`, `stable_except_structural`, `spectral_abscissa`
+    and `abscissa_nonstructural` summarise the roots; the verdicts use
+    `margin_tol` and take `complete` into account ('unknown' when a missing
+    root could change them).
     """
     roots: np.ndarray
     residuals: np.ndarray
@@ -113,6 +144,9 @@ class CharacteristicRoots:
     strong_abscissa: Optional[float] = None
     method: str = ""
     name: str = ""
+    reason: str = ""
+    imag_max: float = np.inf
+    margin_tol: float = _MARGIN_TOL
 
     # -- summary -----------------------------------------------------------
     def _measure(self, r):
@@ -140,21 +174,71 @@ class CharacteristicRoots:
     def _bound(self):
         return 1.0 if self.dt else 0.0
 
+    def _verdict(self, mask):
+        """'stable', 'marginal' or 'unstable' from the roots in `mask`."""
+        r = self.roots[mask]
+        tol = self.margin_tol
+        if self.dt:
+            dist = np.abs(r) - 1.0
+            band = np.full(r.shape, tol)
+        else:
+            dist = r.real
+            band = tol * np.maximum(1.0, np.abs(r))
+        sa = self.strong_abscissa
+        if np.any(dist > band) or (sa is not None and sa > tol):
+            return "unstable"
+        if np.any(dist >= -band) or (sa is not None and sa >= -tol):
+            return "marginal"
+        return "stable"
+
+    def _covers_boundary(self):
+        """The guaranteed region reaches beyond the stability boundary."""
+        if self.complete:
+            return True
+        if np.isfinite(self.imag_max):
+            return False
+        edge = 1.0 - self.margin_tol if self.dt else -self.margin_tol
+        return self.real_min < edge
+
+    @property
+    def verdict(self) -> str:
+        """'stable', 'marginal', 'unstable' or 'unknown', structural roots
+        included.
+
+        Continuous time: 'unstable' if a root has ``Re lambda > margin_tol
+        max(1, |lambda|)``, else 'marginal' if one has ``|Re lambda| <=
+        margin_tol max(1, |lambda|)``, else 'stable'.  Discrete time the
+        same with ``|z| - 1`` and ``margin_tol``.  A neutral system's strong
+        spectral abscissa counts like a root (absolute band).  A structural
+        root (lambda = 0) makes the verdict 'marginal'.  'unknown': the
+        search is incomplete (see `reason`) and its guaranteed region does
+        not reach across the stability boundary, so a missing root could
+        change a 'stable' or 'marginal' verdict ('unstable' stands: the
+        unstable root is listed)."""
+        v = self._verdict(np.ones(self.roots.size, bool))
+        if v != "unstable" and not self._covers_boundary():
+            return "unknown"
+        return v
+
     @property
     def stable(self) -> bool:
-        """Asymptotically stable: every root strictly inside the stability
-        region (structural roots count: a consensus network is not)."""
-        return self.spectral_abscissa < self._bound() and \
-            not self.structural.any()
+        """Asymptotically stable: ``verdict == 'stable'``, i.e. every root
+        inside the stability region by more than `margin_tol` (structural
+        roots count: a consensus network is not; a root within the band
+        makes the system 'marginal', not stable; an 'unknown' verdict
+        gives False)."""
+        return self.verdict == "stable" and not self.structural.any()
 
     @property
     def stable_except_structural(self) -> bool:
-        """Every non-structural root strictly inside the stability region
-        (and the structural roots simple): stable up to the structural
-        modes, e.g. convergence to agreement of a consensus network."""
+        """Every non-structural root inside the stability region by more
+        than `margin_tol` (and the structural roots simple): stable up to
+        the structural modes, e.g. convergence to agreement of a consensus
+        network."""
         simple = bool(np.all(self.multiplicities[self.structural] <= 1)) \
             and int(self.structural.sum()) <= self.n_structural
-        return self.abscissa_nonstructural < self._bound() and simple
+        return self._verdict(~self.structural) == "stable" and simple \
+            and self._covers_boundary()
 
     def __len__(self):
         return self.roots.size
@@ -167,10 +251,17 @@ class CharacteristicRoots:
 
     def __repr__(self):
         unit = "|z|" if self.dt else "Re"
+        lim = "" if not np.isfinite(self.imag_max) else \
+            f" and |Im| <= {self.imag_max:.4g}"
         lines = [f"CharacteristicRoots({self.name or 'sys'}: {self.roots.size}"
-                 f" roots with {unit} >= {self.real_min:.4g}"
+                 f" roots with {unit} >= {self.real_min:.4g}{lim}"
                  + ("" if self.complete else " [INCOMPLETE]")
                  + f", {self.method}, N={self.discretization})"]
+        if not self.complete:
+            lines.append("  [INCOMPLETE] roots of the requested region may "
+                         "be missing: " + (self.reason or "see `method`"))
+        elif self.reason:
+            lines.append("  note: " + self.reason)
         for r, res, mu, st in zip(self.roots[:30], self.residuals[:30],
                                   self.multiplicities[:30],
                                   self.structural[:30]):
@@ -184,7 +275,8 @@ class CharacteristicRoots:
             lines.append(f"  neutral: strong spectral abscissa of the "
                          f"difference part {self.strong_abscissa:.6g}")
         lines.append(f"  spectral abscissa {self.spectral_abscissa:.6g}; "
-                     f"stable: {self.stable}"
+                     f"verdict: {self.verdict} (margin_tol "
+                     f"{self.margin_tol:.2g}); stable: {self.stable}"
                      + (f"; {self.n_structural} structural mode(s), stable "
                         f"apart from them: {self.stable_except_structural}"
                         if self.n_structural else ""))
@@ -374,59 +466,107 @@ def _structural(lft):
     return int(np.sum(sv <= 1e-10 * scale))
 
 
-def _refine_all(cf, cand, in_region, stop=None, allev=None, cache=None):
+class _PointSet:
+    """Points of the complex plane with payloads, found again by distance
+    in O(1): a hash of square cells of side 10^e for every e in [-10, 8],
+    a query with tolerance t looks at the 3 x 3 cells of the level just
+    above t."""
+    _LEVELS = range(-10, 9)
+
+    def __init__(self):
+        self.cells = {}
+        self.items = []
+
+    def add(self, z, payload):
+        k = len(self.items)
+        self.items.append((complex(z), payload))
+        for e in self._LEVELS:
+            h = 10.0 ** e
+            key = (e, math.floor(z.real / h), math.floor(z.imag / h))
+            self.cells.setdefault(key, []).append(k)
+        return payload
+
+    def near(self, z, tol):
+        """The payload of a point within `tol` of z (or None)."""
+        e = min(max(math.ceil(math.log10(max(tol, 1e-300))), -10), 8)
+        h = 10.0 ** e
+        i, j = math.floor(z.real / h), math.floor(z.imag / h)
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                for k in self.cells.get((e, i + di, j + dj), ()):
+                    if abs(self.items[k][0] - z) <= tol:
+                        return self.items[k][1]
+        return None
+
+
+def _count_near(re_sorted, ev_sorted, z, tol):
+    """Number of `ev_sorted` (sorted by real part) within `tol` of z."""
+    a = np.searchsorted(re_sorted, z.real - tol, side="left")
+    b = np.searchsorted(re_sorted, z.real + tol, side="right")
+    return int(np.sum(np.abs(ev_sorted[a:b] - z) <= tol))
+
+
+def _refine_all(cf, cand, in_region, stop=None, allev=None, cache=None,
+                deadline=None):
     """Newton-refine candidate eigenvalues (upper half plane; conjugates
     mirrored), drop non-converged / spurious ones, merge duplicates.
 
     `stop(roots, lam0)` may end the loop early (enough roots found);
-    `cache` (a list) keeps (lam0, lam, ok, mu, residual) across calls."""
+    `cache` (a `_PointSet`) keeps [lam, ok, mu, residual] by lam0 across
+    calls; a passed `deadline` ends the loop and sets ``deadline.hit``."""
     roots, res, mults = [], [], []
+    found = _PointSet()
+    if allev is not None:
+        allev = np.asarray(allev)
+        allev = allev[np.argsort(allev.real)]
+        allre = allev.real
     for lam0 in cand:
         if lam0.imag < -1e-9 * max(1, abs(lam0)):
             continue                                  # mirrored later
         if stop is not None and stop(roots, lam0):
             break
+        if deadline is not None and deadline.passed():
+            deadline.hit = True
+            deadline.stop_at = lam0.real      # candidates right of it done
+            break
         hit = None
         if cache is not None:
-            for item in cache:
-                if abs(item[0] - lam0) <= 1e-7 * max(1.0, abs(lam0)):
-                    hit = item
-                    break
+            hit = cache.near(lam0, 1e-7 * max(1.0, abs(lam0)))
         if hit is not None:
-            lam, ok, mu = hit[1], hit[2], hit[3]
+            lam, ok, mu = hit[0], hit[1], hit[2]
         else:
             lam, ok, mu = cf.newton(lam0)
             if cache is not None:
-                cache.append([lam0, lam, ok, mu, None])
-                hit = cache[-1]
+                hit = cache.add(lam0, [lam, ok, mu, None])
         if not ok:
             continue
         if allev is not None:
             # semisimple multiple roots: the discretisation reproduces them
             # to rounding, so Newton cannot see the multiplicity
             tight = 1e-8 * max(1.0, abs(lam))
-            mu = max(mu, int(np.sum(np.abs(allev - lam) <= tight)),
-                     int(np.sum(np.abs(allev - lam.conjugate()) <= tight)))
+            mu = max(mu, _count_near(allre, allev, lam, tight),
+                     _count_near(allre, allev, lam.conjugate(), tight))
         if abs(lam.imag) <= 1e-12 * max(1.0, abs(lam)):
             lam = complex(lam.real, 0.0)
         if lam.imag < 0:
             lam = lam.conjugate()
         tol_c = 1e-8 * max(1.0, abs(lam)) * mu
-        if any(abs(lam - s) <= tol_c for s in roots):
+        if found.near(lam, tol_c) is not None:
             continue
         if not in_region(lam):
             continue
-        if hit is not None and hit[4] is not None:
-            r = hit[4]
+        if hit is not None and hit[3] is not None:
+            r = hit[3]
         else:
             r = cf.residual(lam)
             if hit is not None:
-                hit[4] = r
+                hit[3] = r
         if not np.isfinite(r) or r > 1e-8:
             continue
         roots.append(lam)
         res.append(r)
         mults.append(mu)
+        found.add(lam, True)
     return _with_conjugates(roots, res, mults)
 
 
@@ -444,7 +584,8 @@ def _with_conjugates(roots, res, mults):
 
 
 def _finish(lft, roots, res, mult, real_min, complete, N, method,
-            strong=None):
+            strong=None, reason="", imag_max=np.inf,
+            margin_tol=_MARGIN_TOL):
     dt = lft.dt
     nstruct = _structural(lft)
     scale = max(1.0, np.linalg.norm(lft.A, 2) if lft.n else 0.0)
@@ -463,12 +604,24 @@ def _finish(lft, roots, res, mult, real_min, complete, N, method,
         n_structural=nstruct, real_min=float(real_min),
         complete=bool(complete), discretization=int(N), dt=dt if dt else 0,
         neutral=lft.neutral, strong_abscissa=strong, method=method,
-        name=lft.name)
+        name=lft.name, reason=reason, imag_max=float(imag_max),
+        margin_tol=float(margin_tol))
 
 
-def _roots_discrete(lft, real_min, num):
+def _fewer(out, num, why):
+    """Say why fewer than `num` roots are returned (no-op otherwise)."""
+    if num is None or out.multiplicities.sum() >= num:
+        return out
+    cnt = int(out.multiplicities.sum())
+    text = f"num = {num} asked, {cnt} root(s) returned: {why}"
+    return replace(out, reason=(out.reason + "; " + text) if out.reason
+                   else text)
+
+
+def _roots_discrete(lft, real_min, num, margin_tol=_MARGIN_TOL):
     M = _lifted_discrete(lft)
     dim = M.shape[0]
+    reason = ""
     if dim <= _DENSE_MAX * 2:
         ev = sla.eigvals(M, check_finite=False)
         method = "eigenvalues of the lifted shift-register matrix"
@@ -479,6 +632,9 @@ def _roots_discrete(lft, real_min, num):
                        tol=1e-12)
         method = f"ARPACK: {k} largest eigenvalues of the lifted matrix"
         complete = False
+        reason = (f"the lifted matrix (dim {dim}) is too large for a dense "
+                  f"eigensolver; only its {k} largest eigenvalues were "
+                  "computed")
     rmin = 0.0 if real_min is None else float(real_min)
     if not complete and ev.size:
         rmin = max(rmin, float(np.min(np.abs(ev))))
@@ -496,13 +652,62 @@ def _roots_discrete(lft, real_min, num):
         roots.append(z if z.imag >= 0 else np.conj(z))    # one per pair
         res.append(r)
         mult.append(1)
-    return _finish(lft, *_with_conjugates(roots, res, mult), rmin, complete,
-                   dim, method)
+    out = _finish(lft, *_with_conjugates(roots, res, mult), rmin, complete,
+                  dim, method, reason=reason, margin_tol=margin_tol)
+    out = _truncate(out, num, complete)
+    return _fewer(out, num, f"the system has {dim} roots in all"
+                  + ("" if real_min is None else
+                     f", fewer with |z| >= {rmin:.4g}"))
 
 
-def _roots_continuous(lft, real_min, num, N, dense_max):
+def _attempt(lft, cf, ig, num, strong, cache, deadline, timeout,
+             margin_tol):
+    """Newton-refine the eigenvalues of one `_IGResult` into a result;
+    returns it and whether its region is guaranteed (cut in Re only)."""
+    tmax = lft.tau.max()
+    region_ok = ig.region
+    cand = ig.ev[ig.ev.real >= region_ok - 0.05 / tmax]
+    cand = cand[np.argsort(-cand.real)]
+
+    def in_region(lam, r=region_ok):
+        return lam.real >= r - 1e-9 * max(1, abs(lam))
+
+    stop = None
+    if num is not None:
+        def stop(found, lam0, num=num):
+            cnt = sum(2 if z.imag else 1 for z in found)   # approx.
+            if cnt < num + 2:
+                return False
+            kth = sorted((z.real for z in found), reverse=True)
+            return lam0.real < kth[min(len(kth), num) - 1] - \
+                1e-3 * max(1, abs(lam0))
+    roots, res, mult = _refine_all(cf, cand, in_region, stop, ig.ev, cache,
+                                   deadline)
+    complete = ig.complete and not deadline.hit
+    reason = ig.reason
+    if deadline.hit:
+        # the candidates are refined rightmost first: the ones right of the
+        # stop are done, so that half plane is still guaranteed
+        region_ok = max(region_ok, deadline.stop_at + 1e-6 *
+                        max(1.0, abs(deadline.stop_at)))
+        reason = ((reason + "; ") if reason else "") + (
+            f"the timeout ({timeout:g} s) was reached while refining the "
+            f"candidate roots (those with Re >= {region_ok:.4g} are done)")
+    guaranteed = not deadline.hit and not np.isfinite(ig.imag_max)
+    out = _finish(lft, roots, res, mult, region_ok, complete, ig.N,
+                  ig.method, strong, reason, ig.imag_max, margin_tol)
+    return out, guaranteed
+
+
+def _roots_continuous(lft, real_min, num, N, dense_max, max_size=_MAX_SIZE,
+                      timeout=None, margin_tol=_MARGIN_TOL):
+    deadline = _Deadline(timeout)
     cf = _CharFun(lft)
-    if lft.m == 0:
+    # channels that do not act (B2_k C2_k = 0, no reflections): delay-free
+    inert = lft.m > 0 and not lft.neutral and all(
+        not np.any(lft.B2[:, k]) or not np.any(lft.C2[k])
+        for k in range(lft.m))
+    if lft.m == 0 or inert:
         ev = sla.eigvals(lft.A, check_finite=False) if lft.n else \
             np.zeros(0, complex)
         r = -np.inf if real_min is None else real_min
@@ -511,8 +716,13 @@ def _roots_continuous(lft, real_min, num, N, dense_max):
         out = _finish(lft, ev.astype(complex), res, np.ones(ev.size, int),
                       r if np.isfinite(r) else (ev.real.min() if ev.size
                                                 else 0.0),
-                      True, 0, "eigenvalues (no delays)")
-        return _truncate(out, num)
+                      True, 0, "eigenvalues (no delays)" if not inert else
+                      "eigenvalues (the delay channels do not act: B2_k "
+                      "C2_k = 0)", margin_tol=margin_tol)
+        return _fewer(_truncate(out, num, True), num,
+                      f"a delay-free system of order {lft.n} has {lft.n} "
+                      "roots" + ("" if real_min is None else
+                                 f", fewer with Re >= {real_min:.4g}"))
     strong = _strong_abscissa(lft) if lft.neutral else None
     if strong is not None and not np.isfinite(strong):
         strong = None if np.isneginf(strong) else strong
@@ -533,37 +743,48 @@ def _roots_continuous(lft, real_min, num, N, dense_max):
         r0 = r0 if lim is None else max(r0, lim)
         regions = [r0]
     out = None
-    cache = []
-    for attempt in range(12):
+    cache = _PointSet()
+    why = ""
+    guaranteed = False
+    lo_ok, hi_bad = None, None       # num: last complete region, first not
+    bad_reason = ""
+    for attempt in range(16):
         region = regions[-1]
-        ev, Nused, region_ok, complete, method = _ig_eigenvalues(
-            lft, region, N, dense_max, num, strong)
-        cand = ev[ev.real >= region_ok - 0.05 / tmax]
-        cand = cand[np.argsort(-cand.real)]
-
-        def in_region(lam, r=region_ok):
-            return lam.real >= r - 1e-9 * max(1, abs(lam))
-
-        stop = None
-        if num is not None:
-            def stop(found, lam0, num=num):
-                cnt = sum(2 if z.imag else 1 for z in found)   # approx.
-                if cnt < num + 2:
-                    return False
-                kth = sorted((z.real for z in found), reverse=True)
-                return lam0.real < kth[min(len(kth), num) - 1] - \
-                    1e-3 * max(1, abs(lam0))
-        roots, res, mult = _refine_all(cf, cand, in_region, stop, ev,
-                                       cache)
-        out = _finish(lft, roots, res, mult, region_ok, complete, Nused,
-                      method, strong)
+        ig = _ig_eigenvalues(lft, region, N, dense_max, num, strong,
+                             max_size, deadline,
+                             partial=num is None or real_min is not None)
+        out, guaranteed = _attempt(lft, cf, ig, num, strong, cache,
+                                   deadline, timeout, margin_tol)
+        complete = out.complete
         if real_min is not None:
             break
+        if deadline.passed():
+            if out.complete and (num is None or
+                                 out.multiplicities.sum() < num):
+                out = replace(out, complete=num is None, reason=(
+                    f"the timeout ({timeout:g} s) ended the widening of "
+                    f"the search region at Re >= {out.real_min:.4g}"))
+            why = "the search was cut by the timeout"
+            break
         if num is not None:
-            if out.multiplicities.sum() >= num or not complete:
+            if complete and out.multiplicities.sum() >= num:
                 break
-            nxt = 3.0 * region if region < 0 else region - 1.0 / tmax
+            if complete:
+                lo_ok = (region, out, guaranteed)
+                nxt = (3.0 * region if region < 0 else region - 1.0 / tmax) \
+                    if hi_bad is None else 0.5 * (region + hi_bad)
+            else:
+                hi_bad, bad_reason = region, out.reason
+                nxt = None if lo_ok is None else 0.5 * (lo_ok[0] + region)
+            if nxt is None or (hi_bad is not None and lo_ok is not None and
+                               lo_ok[0] - hi_bad < 0.05 / tmax):
+                if lo_ok is not None:
+                    why = (f"the search could not be widened beyond Re >= "
+                           f"{lo_ok[0]:.4g}: {bad_reason}")
+                break
         else:
+            if not complete:
+                break                 # a wider region cannot do better
             if not out.roots.size:
                 nxt = region - 2.0 / tmax
             else:
@@ -573,14 +794,41 @@ def _roots_continuous(lft, real_min, num, N, dense_max):
         if lim is not None:
             nxt = max(nxt, lim)
             if nxt >= region - 1e-12:
+                why = (f"only these lie to the right of the strong spectral "
+                       f"abscissa + 0.2 / tau_max = {lim:.4g}, where the "
+                       "search stops (neutral root chains accumulate at "
+                       "the strong abscissa)")
                 break
         regions.append(nxt)
-    return _truncate(out, num)
+    else:
+        why = (f"the search region was widened 16 times, to Re >= "
+               f"{out.real_min:.4g}")
+    if num is not None and not out.complete and real_min is None:
+        # the widening stopped at a box too tall to search: search what
+        # can be searched there (Im-limited), unless the last complete
+        # region already has as many roots
+        part, g2 = out, guaranteed
+        if out.method.endswith("(not run)") and not deadline.passed():
+            ig = _ig_eigenvalues(lft, out.real_min, N, dense_max, num,
+                                 strong, max_size, deadline, partial=True)
+            part, g2 = _attempt(lft, cf, ig, num, strong, cache, deadline,
+                                timeout, margin_tol)
+        if lo_ok is not None and lo_ok[1].multiplicities.sum() >= \
+                part.multiplicities.sum():
+            out, guaranteed = lo_ok[1], lo_ok[2]
+            why = (f"widening the search beyond Re >= {out.real_min:.4g} "
+                   f"was not possible: {part.reason}")
+        else:
+            out, guaranteed = part, g2
+    out = _truncate(out, num, guaranteed)
+    return _fewer(out, num, why or "the search stopped")
 
 
-def _truncate(out, num):
+def _truncate(out, num, guaranteed=False):
     """Keep the `num` rightmost roots counted with multiplicity (a
-    conjugate pair is not split)."""
+    conjugate pair is not split).  If the roots kept lie in a region whose
+    roots are all guaranteed found (`guaranteed`: the search was cut in
+    Re only), the result is complete."""
     if num is None or out.multiplicities.sum() <= num:
         return out
     r = out.roots
@@ -589,10 +837,14 @@ def _truncate(out, num):
             abs(r[keep] - r[keep - 1].conjugate()) <= 1e-9 * \
             max(1, abs(r[keep])):
         keep += 1
+    measure = np.abs(r[keep - 1]) if out.dt else r[keep - 1].real
+    done = guaranteed and measure >= out.real_min
     return replace(out, roots=r[:keep], residuals=out.residuals[:keep],
                    multiplicities=out.multiplicities[:keep],
                    structural=out.structural[:keep],
-                   real_min=float(r[keep - 1].real))
+                   real_min=float(measure),
+                   complete=out.complete or done,
+                   reason="" if (done and not out.complete) else out.reason)
 
 
 def _prepare(sys, xeq, ueq, params, func):
@@ -600,10 +852,46 @@ def _prepare(sys, xeq, ueq, params, func):
     return lft.fold_zero_delays()
 
 
+def _check_search(func, num=None, N=None, dense_max=_DENSE_MAX,
+                  max_size=_MAX_SIZE, timeout=None, margin_tol=_MARGIN_TOL,
+                  real_min=None):
+    """Validate the arguments of the root search; errors name them."""
+    if num is not None:
+        num = positive_int(num, f"{func}: num")
+    if N is not None:
+        N = positive_int(N, f"{func}: N (Chebyshev degree)")
+    dense_max = positive_int(dense_max, f"{func}: dense_max")
+    max_size = positive_int(max_size, f"{func}: max_size")
+    if timeout is not None:
+        timeout = positive_float(timeout, f"{func}: timeout (seconds)")
+    if isinstance(margin_tol, (bool, np.bool_)) or not isinstance(
+            margin_tol, numbers.Real):
+        raise TypeError(f"{func}: margin_tol must be a real number >= 0; "
+                        f"got {_short(margin_tol)}")
+    if not (np.isfinite(margin_tol) and margin_tol >= 0):
+        raise ValueError(f"{func}: margin_tol must be finite and >= 0; got "
+                         f"{margin_tol!r}")
+    if real_min is not None:
+        if isinstance(real_min, (bool, np.bool_)) or not isinstance(
+                real_min, numbers.Real):
+            raise TypeError(f"{func}: real_min must be a real number; got "
+                            f"{_short(real_min)}")
+        if not np.isfinite(real_min):
+            raise ValueError(f"{func}: real_min must be finite; got "
+                             f"{real_min!r}")
+        real_min = float(real_min)
+    return dict(num=num, N=N, dense_max=dense_max, max_size=max_size,
+                timeout=timeout, margin_tol=float(margin_tol),
+                real_min=real_min)
+
+
 def characteristic_roots(sys, num: Optional[int] = None, *,
                          real_min: Optional[float] = None, xeq=None,
                          ueq=None, params=None, N: Optional[int] = None,
                          dense_max: int = _DENSE_MAX,
+                         max_size: int = _MAX_SIZE,
+                         timeout: Optional[float] = None,
+                         margin_tol: float = _MARGIN_TOL,
                          **kwargs) -> CharacteristicRoots:
     """Rightmost characteristic roots of a linear delayed system.
 
@@ -619,7 +907,8 @@ def characteristic_roots(sys, num: Optional[int] = None, *,
         A non-linear system is linearised at `xeq`, `ueq` (required).
     num : int, optional
         Keep only the `num` rightmost roots, counted with multiplicity (a
-        conjugate pair is not split).
+        conjugate pair is not split).  If fewer are returned, `reason` of
+        the result says why.
     real_min : float, optional
         Return all roots with ``Re >= real_min`` (continuous time) or
         ``|z| >= real_min`` (discrete time).  Default: continuous, the
@@ -627,23 +916,42 @@ def characteristic_roots(sys, num: Optional[int] = None, *,
     xeq, ueq, params : optional
         Operating point of a non-linear system (see `wavecontrol.linearize`).
     N : int, optional
-        Chebyshev degree (override of the automatic choice).
+        Chebyshev degree (override of the automatic choice), >= 1.
     dense_max : int, optional
         Largest discretised generator solved with a dense eigensolver
         (default 1000); larger ones use ARPACK shift-invert with an
         O(N^2 n) solve.
+    max_size : int, optional
+        Largest dimension ``n (N + 1)`` of any discretised generator
+        (default 200000); a search that would need more is cut and the
+        result flagged incomplete (an explicit `N` beyond it is an error).
+    timeout : float, optional
+        Wall-clock limit in seconds (default: none).  When it is reached
+        the roots found so far are returned, flagged incomplete.
+    margin_tol : float, optional
+        Width of the band around the stability boundary in which a root is
+        called marginal (default 1e-9; see `CharacteristicRoots.verdict`).
 
     Returns
     -------
     CharacteristicRoots
         Roots (rightmost first), residuals, multiplicities, the structural
-        root flags, the region guaranteed and the method used.
+        root flags, the region guaranteed, the verdict ('stable',
+        'marginal', 'unstable', 'unknown') and the method used;
+        `complete` and
+        `reason` say whether, and why not, every root of the requested
+        region is listed.
 
     Raises
     ------
+    TypeError
+        For an argument of the wrong type (e.g. ``num='a'``, ``N=2.5``).
     ValueError
-        For a non-linear system without operating point, or a neutral system
-        with `real_min` not to the right of its strong spectral abscissa.
+        For a non-linear system without operating point, a neutral system
+        with `real_min` not to the right of its strong spectral abscissa,
+        or an argument out of range (``num``, ``N``, ``dense_max``,
+        ``max_size`` < 1, ``timeout`` <= 0, ``margin_tol`` < 0, a
+        non-finite ``real_min``, ``n (N + 1) > max_size``).
 
     Notes
     -----
@@ -653,9 +961,39 @@ def characteristic_roots(sys, num: Optional[int] = None, *,
     eigenvalue of the symmetric part of A) -- a Rayleigh-quotient bound on
     ``Delta(lambda) v = 0``.  The degree N is the smallest one for which the
     Chebyshev interpolant of ``e^{lambda theta}`` on ``[-tau_max, 0]`` is
-    accurate to 1e-10 for every lambda in that box; it is capped (160
-    dense, 80 sparse), in which case the guaranteed region shrinks and
-    `complete` is False.  Roots are only searched in that half plane; a discretised
+    accurate to 1e-10 for every lambda in that box.  When that degree is
+    too large (retarded systems with n, m <= 300), the box is first
+    tightened from the loop gain ``G(s) = diag(e^{-s tau}) C2 (s - A)^-1
+    B2`` (a root needs ``||G(s)|| >= 1``): its right edge and the parts of
+    its vertical sides are exact (Hamiltonian eigenvalues and the maximum
+    modulus principle), its horizontal sides ``Im = +-y*`` are checked on
+    257 sample points -- that check is a heuristic.  A fast pole far in the
+    left half plane (``||A||`` ~ 1e8) then no longer inflates the degree.
+
+    When one discretisation would need more than degree 160 (dense) or 80
+    (ARPACK) -- systems with ``||A|| tau_max`` large, e.g. a lightly damped
+    mode at 200 rad/s behind a 1 s delay -- the box of a retarded system is
+    tiled along the imaginary axis instead: around each centre ``sigma =
+    c + j y`` the frequency-shifted system of ``y = e^{-sigma t} x`` (whose
+    roots are exactly ``lambda - sigma``) is discretised with a moderate
+    degree (48 to 160) that resolves the disc ``|lambda - sigma| <= rho``;
+    the discs cover the box.  The tiles are dense while their dimension
+    fits `dense_max` (at most 400 tiles), else ARPACK shift-invert on the
+    shifted system within `max_size` (degree 48 or 64, at most 60 tiles,
+    the disc cut to the k nearest eigenvalues, k doubled up to 800); the
+    `timeout` is honoured.  If they do not reach the top of the box, the
+    roots found are returned with `imag_max` set to the height covered and
+    `complete` False.  If the box is too wide for the tiles, the region is
+    moved right until it fits (`real_min` then says which region is
+    guaranteed).  Neutral systems, and retarded ones whose tiles fit
+    neither size, are not tiled: the largest discretisation allowed is
+    used, the half plane or disc it resolves is reported and `complete`
+    is False.  Every loop of the search is bounded, but without `timeout`
+    a large system can still take minutes.  The duplicate removal between
+    overlapping tiles can, for a root lying exactly on a tile boundary,
+    overestimate its multiplicity.
+
+    Roots are only searched in the guaranteed half plane; a discretised
     eigenvalue whose Newton iteration does not converge, or converges with
     backward error above 1e-8, is dropped as spurious.  Multiple roots are
     found (Newton is corrected by the estimated multiplicity) but the
@@ -666,6 +1004,14 @@ def characteristic_roots(sys, num: Optional[int] = None, *,
     until each disk spans the box's width; `complete` is False if the
     tiling could not be finished (k capped at 800, 60 shifts).
 
+    With `num`, the search starts in a small half plane and widens it (at
+    most 12 times) until `num` roots are found; `complete` is True when the
+    `num` roots returned are the `num` rightmost ones as far as the bound
+    guarantees.  A delay-free system (or one whose delay channels do not
+    act, ``B2_k C2_k = 0``) has only n roots, and a neutral one
+    only finitely many right of its strong abscissa: then fewer are
+    returned and `reason` says so.
+
     Neutral / delay-algebraic systems (D22 != 0) are discretised as a
     delay-differential-algebraic system (dense only); their roots form
     chains accumulating to the left of the strong spectral abscissa of the
@@ -673,6 +1019,16 @@ def characteristic_roots(sys, num: Optional[int] = None, *,
     are returned.  The phase maximisation behind the strong abscissa is
     sampled (exhaustively up to three reflecting channels, randomly
     beyond).  The bound behind N is heuristic in the neutral case.
+
+    The verdict is computed in floating point: a root of a lossless system
+    on the imaginary axis comes out with a real part of order 1e-16 to
+    1e-13 times its modulus, so a verdict at the margin is only meaningful
+    within `margin_tol`; roots inside the band give 'marginal' (and
+    ``stable`` False), whatever the sign of their computed real part.  An
+    incomplete search whose guaranteed region does not reach across the
+    stability boundary gives 'unknown' unless it found an unstable root.
+    When the timeout stops the Newton refinement, the candidates are
+    refined rightmost first, so `real_min` moves to the last one refined.
 
     Structural roots (lambda = 0, or z = 1 in discrete time, a root for
     every delay because ``A + B2 (I - D22)^-1 C2`` is singular: e.g. the
@@ -683,19 +1039,23 @@ def characteristic_roots(sys, num: Optional[int] = None, *,
     >>> import wavecontrol as wc
     >>> sys = wc.delayss([[0.]], delayterms=[(1.0, [[-1.]])])  # x' = -x(t-1)
     >>> r = characteristic_roots(sys, real_min=-3)
-    >>> round(r.roots[0].real, 6)
+    >>> print(round(float(r.roots[0].real), 6))
     -0.318132
+    >>> import numpy as np                                  # x' = -x(t-pi/2)
+    >>> lossless = wc.delayss([[0.]], delayterms=[(np.pi / 2, [[-1.]])])
+    >>> characteristic_roots(lossless).verdict             # roots +-j
+    'marginal'
     """
     _check_kwargs(kwargs, "characteristic_roots")
-    if num is not None and (int(num) != num or num < 1):
-        raise ValueError(f"characteristic_roots: num must be a positive "
-                         f"integer, got {num!r}")
-    if real_min is not None and not np.isfinite(real_min):
-        raise ValueError("characteristic_roots: real_min must be finite")
+    a = _check_search("characteristic_roots", num, N, dense_max, max_size,
+                      timeout, margin_tol, real_min)
     lft = _prepare(sys, xeq, ueq, params, "characteristic_roots")
     if lft.dt:
-        return _roots_discrete(lft, real_min, num)
-    return _roots_continuous(lft, real_min, num, N, int(dense_max))
+        return _roots_discrete(lft, a["real_min"], a["num"],
+                               a["margin_tol"])
+    return _roots_continuous(lft, a["real_min"], a["num"], a["N"],
+                             a["dense_max"], a["max_size"], a["timeout"],
+                             a["margin_tol"])
 
 
 def _abscissa_lft(lft, exclude_structural=False):
@@ -711,7 +1071,11 @@ def _abscissa_lft(lft, exclude_structural=False):
 
 
 def spectral_abscissa(sys, *, xeq=None, ueq=None, params=None,
-                      exclude_structural: bool = False, **kwargs) -> float:
+                      exclude_structural: bool = False,
+                      N: Optional[int] = None, dense_max: int = _DENSE_MAX,
+                      max_size: int = _MAX_SIZE,
+                      timeout: Optional[float] = None,
+                      **kwargs) -> float:
     """Largest real part of the characteristic roots.
 
     Parameters
@@ -721,6 +1085,8 @@ def spectral_abscissa(sys, *, xeq=None, ueq=None, params=None,
         Operating point of a non-linear system.
     exclude_structural : bool, optional
         Ignore structural roots (lambda = 0 for every delay).
+    N, dense_max, max_size, timeout : optional
+        Passed to `characteristic_roots` (checked there).
 
     Returns
     -------
@@ -729,18 +1095,32 @@ def spectral_abscissa(sys, *, xeq=None, ueq=None, params=None,
         discrete time.  For a neutral system, at least the strong spectral
         abscissa of its difference part.
 
+    Raises
+    ------
+    TypeError, ValueError
+        As `characteristic_roots`.
+
     Notes
     -----
-    Computed by `characteristic_roots` with its default region.
+    Computed by `characteristic_roots` with its default region; when that
+    search is incomplete (see its `complete` and `reason`) the value is the
+    largest over the roots found.
     """
     _check_kwargs(kwargs, "spectral_abscissa")
-    r = characteristic_roots(sys, xeq=xeq, ueq=ueq, params=params)
+    _check_search("spectral_abscissa", None, N, dense_max, max_size,
+                  timeout)
+    r = characteristic_roots(sys, xeq=xeq, ueq=ueq, params=params, N=N,
+                             dense_max=dense_max, max_size=max_size,
+                             timeout=timeout)
     return r.abscissa_nonstructural if exclude_structural else \
         r.spectral_abscissa
 
 
 def is_stable(sys, *, xeq=None, ueq=None, params=None,
-              exclude_structural: Optional[bool] = None, **kwargs) -> bool:
+              exclude_structural: Optional[bool] = None,
+              N: Optional[int] = None, dense_max: int = _DENSE_MAX,
+              max_size: int = _MAX_SIZE, timeout: Optional[float] = None,
+              margin_tol: float = _MARGIN_TOL, **kwargs) -> bool:
     """Whether the linear delayed system is asymptotically stable.
 
     Parameters
@@ -756,20 +1136,41 @@ def is_stable(sys, *, xeq=None, ueq=None, params=None,
         root makes the answer False).  Default None: raise ValueError if
         the system has structural roots, so that the question is never
         answered by accident.
+    N, dense_max, max_size, timeout, margin_tol : optional
+        Passed to `characteristic_roots` (checked there).
 
     Returns
     -------
     bool
+        True when the verdict (see `CharacteristicRoots.verdict`) is
+        'stable': a marginal system (a root within `margin_tol` of the
+        imaginary axis, or of the unit circle) is not asymptotically
+        stable and gives False; so does an 'unknown' verdict (an incomplete
+        search that cannot exclude a root across the boundary).
+
+    Raises
+    ------
+    TypeError, ValueError
+        As `characteristic_roots`; ValueError for structural roots with
+        ``exclude_structural=None``.
 
     Notes
     -----
     All roots with ``Re >= -2 / tau_max`` below the rightmost are resolved
     (see `characteristic_roots`); a neutral system is reported stable only
     if its difference part is strongly stable (strong spectral abscissa <
-    0).  Discrete time: all roots inside the unit circle.
+    -margin_tol).  Discrete time: all roots inside the unit circle.  When
+    the search is incomplete (``characteristic_roots(...).complete`` is
+    False, e.g. cut by `timeout`) the answer is True only if the region
+    that was guaranteed still reaches across the imaginary axis; call
+    `characteristic_roots` to see `verdict`, `complete` and `reason`.
     """
     _check_kwargs(kwargs, "is_stable")
-    r = characteristic_roots(sys, xeq=xeq, ueq=ueq, params=params)
+    _check_search("is_stable", None, N, dense_max, max_size, timeout,
+                  margin_tol)
+    r = characteristic_roots(sys, xeq=xeq, ueq=ueq, params=params, N=N,
+                             dense_max=dense_max, max_size=max_size,
+                             timeout=timeout, margin_tol=margin_tol)
     if r.n_structural and exclude_structural is None:
         raise ValueError(
             f"is_stable: {r.name or 'the system'} has {r.n_structural} "
@@ -781,4 +1182,3 @@ def is_stable(sys, *, xeq=None, ueq=None, params=None,
     if exclude_structural:
         return r.stable_except_structural
     return r.stable
-
