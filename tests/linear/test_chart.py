@@ -54,3 +54,17 @@ def test_stability_chart_error_paths():
         stability_chart(two, (0, 1), ([np.inf], [0.1]))
     with pytest.raises(TypeError, match="channel index"):
         stability_chart(two, (0.5, 1), ([0.1], [0.1]))
+
+
+def test_stability_chart_empty_and_single_point_grids():
+    """x' = -c0 x(t - t0) - c1 x(t - t1), c0 = 1, c1 = 0.5: with t0 = 0
+    it is x' = -x - 0.5 x(t - t1), stable for every t1 (|b| < -a, Hayes);
+    an empty axis is refused at the call, a one-point chart at .plot()."""
+    two = delayss([[0.]], delayterms=[(0.3, [[-1.]]), (0.6, [[-0.5]])])
+    for grid in [([], [0.1]), ([0.1], []), ([], [])]:
+        with pytest.raises(ValueError, match=r"grid\[[01]\] is empty"):
+            stability_chart(two, (0, 1), grid)
+    ch = stability_chart(two, (0, 1), ([0.0], [0.6, 5.0]))
+    assert ch.stable.shape == (2, 1) and ch.stable.all()
+    with pytest.raises(ValueError, match="at least 2 delay values"):
+        ch.plot()

@@ -209,3 +209,165 @@ def test_margin_errors():
         allmargin(loop(), omega_limits=[-1, 2])
     with pytest.raises(TypeError, match="unexpected keyword"):
         stability_margins(loop(), epsw=0.1)
+
+
+# ------------------------------------------ response at core poles (LFT solve)
+
+def test_response_finite_at_a_core_pole():
+    """x' = -x(t - 1) + u: the core has its pole at 0, the delayed system
+    G(s) = 1/(s + e^{-s}) (closed form) is finite there, G(0) = 1."""
+    G = delayss([[0.]], [[1.]], [[1.]], delayterms=[(1.0, [[-1.]])])
+    w = np.array([0.0, 1e-8, 0.5, 3.0])
+    ref = 1.0 / (1j * w + np.exp(-1j * w))
+    got = frequency_response(G, w).complex
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(G(1j * w), ref, rtol=1e-12, atol=0)
+    # off the axis too, and in the right half plane (no overflow of e^{s})
+    s = np.array([2.0 + 1j, -3.0 + 0.5j, 40.0 + 2j])
+    np.testing.assert_allclose(G(s), 1.0 / (s + np.exp(-s)), rtol=1e-12)
+
+
+def test_response_infinite_at_a_characteristic_root():
+    """x' = -(pi/2) x(t - 1) + u has the root j pi/2 (closed form)."""
+    G = delayss([[0.]], [[1.]], [[1.]], delayterms=[(1.0, [[-np.pi / 2]])])
+    v = G(1j * np.pi / 2)
+    assert not np.isfinite(v) or abs(v) > 1e13
+
+
+# ------------------------------------------------ phase crossover at omega 0
+
+def test_phase_crossover_at_zero_frequency():
+    """L = -0.8 e^{-s}/(s + 1): L(0) = -0.8, a -180 deg crossover at
+    omega = 0 with GM = 1.25 (python-control reports it for the delay-free
+    -0.8/(s + 1)); the next one solves omega + atan(omega) = 2 pi."""
+    s = ct.tf("s")
+    P = -0.8 / (s + 1)
+    ref = ct.stability_margins(P)
+    assert ref[0] == pytest.approx(1.25) and ref[3] == 0.0
+    ours = stability_margins(P)
+    assert ours[0] == pytest.approx(ref[0], rel=1e-12) and ours[3] == 0.0
+    L = LinearDelaySystem.from_lti(P, input_delay=1.0)
+    m = allmargin(L)
+    w1 = brentq(lambda w: w + np.arctan(w) - 2 * np.pi, 1, 2 * np.pi)
+    np.testing.assert_allclose(m.gm_frequencies[:2], [0.0, w1], rtol=1e-10,
+                               atol=0)
+    np.testing.assert_allclose(m.gain_margins[:2],
+                               [1.25, np.sqrt(1 + w1 ** 2) / 0.8],
+                               rtol=1e-10)
+    gm, pm, sm, wpc, wgc, wms = stability_margins(L)
+    assert (gm, wpc) == (pytest.approx(1.25, rel=1e-12), 0.0)
+    assert pm == np.inf
+    # |1 + L| is smallest at omega = 0 here: 1 - 0.8 (the band's edge)
+    gm, pm, sm, wpc, wgc, wms = stability_margins(P)
+    assert sm == pytest.approx(0.2, rel=1e-12) and wms == 0.0
+    # a band that excludes 0 excludes the crossover at 0; one from 0
+    # includes it
+    m1 = allmargin(L, omega_limits=(1.0, 10.0))
+    assert 0.0 not in m1.gm_frequencies
+    assert m1.gm_frequencies[0] == pytest.approx(w1, rel=1e-10)
+    m0 = allmargin(L, omega_limits=(0.0, 10.0))
+    assert m0.gm_frequencies[0] == 0.0
+
+
+def test_phase_crossover_at_zero_behind_a_core_pole():
+    """L = -0.8 / (s + e^{-s}) (core pole at 0): L(0) = -0.8, GM 1.25."""
+    G = delayss([[0.]], [[1.]], [[-0.8]], delayterms=[(1.0, [[-1.]])])
+    m = allmargin(G)
+    assert m.gm_frequencies[0] == 0.0
+    assert m.gain_margins[0] == pytest.approx(1.25, rel=1e-12)
+
+
+# ------------------------------------------ the grid covers the whole band
+
+def _pm_ref(extra_phase):
+    """PM (deg) of 1/(s(s+1)) with an extra phase lag (rad) at the gain
+    crossover w^2 sqrt(1 + w^2) = 1 (closed form)."""
+    w = np.sqrt((np.sqrt(5) - 1) / 2)
+    return w, 90 - np.degrees(np.arctan(w) + extra_phase(w))
+
+
+def test_margins_with_a_fast_pole_or_a_short_delay():
+    s = ct.tf("s")
+    P = 1 / (s * (s + 1))
+    pc = ct.margin(P)[1]                       # python-control: 51.83 deg
+    w, pm0 = _pm_ref(lambda w: 0.0)
+    assert pc == pytest.approx(pm0, abs=1e-9)
+    cases = [(P * 1e8 / (s + 1e8), lambda w: np.arctan(w / 1e8)),
+             (LinearDelaySystem.from_lti(P, input_delay=1e-8),
+              lambda w: 1e-8 * w)]
+    for L, lag in cases:
+        w, pm = _pm_ref(lag)
+        assert abs(pm - pm0) < 1e-6
+        out = stability_margins(L)
+        assert out[1] == pytest.approx(pm, abs=1e-9)
+        assert out[4] == pytest.approx(w, rel=1e-9)
+        m = allmargin(L, omega_limits=(1e-3, 1e9))
+        np.testing.assert_array_equal(m.omega_limits, [1e-3, 1e9])
+        assert m.phase_margin == pytest.approx(pm, abs=1e-9)
+
+
+def test_margins_long_delay_and_fast_pole_default_band_is_reported():
+    """Delay 1 s and a pole at 1e8 rad/s: the default band's top is
+    lowered so that the delay phase stays resolved, and reported; the
+    phase margin is 90 - atan(w) - w (rad -> deg), closed form."""
+    s = ct.tf("s")
+    L = LinearDelaySystem.from_lti(1e8 / (s * (s + 1) * (s + 1e8)),
+                                   input_delay=1.0)
+    m = allmargin(L)
+    w, pm = _pm_ref(lambda w: w + np.arctan(w / 1e8))
+    assert m.phase_margin == pytest.approx(pm, abs=1e-9)
+    assert m.omega_limits[1] < 1e9
+    # a user band that cannot be resolved is refused, not narrowed
+    with pytest.raises(ValueError, match="omega_limits"):
+        allmargin(L, omega_limits=(0.1, 1e9))
+
+
+# ------------------------------------- positive margins of an unstable loop
+
+def test_positive_phase_margin_of_an_unstable_loop_and_stable_flag():
+    """L = k e^{-s}/(s + 1) with its gain crossover at omega = 6.5: the
+    wrapped phase margin is positive (closed form), yet the closed loop
+    s + 1 + k e^{-s} = 0 is unstable since k > k_c = sqrt(1 + xi^2),
+    xi + atan(xi) = pi (Hayes), as `allmargin(...).stable` says."""
+    wg = 6.5
+    k = np.sqrt(1 + wg ** 2)
+    L = LinearDelaySystem.from_lti(ct.tf([k], [1., 1.]), input_delay=1.0)
+    pm_ref = np.remainder(-np.degrees(wg + np.arctan(wg)), 360) - 180
+    assert pm_ref > 0
+    gm, pm, sm, wpc, wgc, wms = stability_margins(L)
+    assert pm == pytest.approx(pm_ref, abs=1e-9)
+    assert wgc == pytest.approx(wg, rel=1e-10)
+    xi = brentq(lambda x: x + np.arctan(x) - np.pi, 1, 3)
+    assert k > np.sqrt(1 + xi ** 2)
+    m = allmargin(L)
+    assert m.stable is False and m.closed_loop_abscissa > 0
+    # the first -180 deg crossing is at xi with |L| = k / sqrt(1 + xi^2) > 1
+    assert m.gm_frequencies[0] == pytest.approx(xi, rel=1e-10)
+    assert m.gain_margins[0] == pytest.approx(np.sqrt(1 + xi ** 2) / k,
+                                              rel=1e-10)
+
+
+def test_gain_crossovers_inside_a_sharp_resonance():
+    """L = k / (s^2 + 2 zeta s + 1), zeta = 1e-3, k = 4e-3: the two gain
+    crossovers lie within 0.4 % of omega = 1, inside one step of the
+    log grid; closed form (1 - w^2)^2 + 4 zeta^2 w^2 = k^2."""
+    zeta, k = 1e-3, 4e-3
+    L = ct.tf([k], [1., 2 * zeta, 1.])
+    v = np.sort(np.roots([1.0, 4 * zeta ** 2 - 2.0, 1.0 - k ** 2]).real)
+    w = np.sqrt(v)
+    pm = np.degrees(np.angle(k / (1 - w ** 2 + 2j * zeta * w))) + 180
+    m = allmargin(L)
+    np.testing.assert_allclose(m.pm_frequencies, w, rtol=1e-10)
+    np.testing.assert_allclose(m.phase_margins, pm, rtol=1e-9)
+
+
+def test_frequency_response_lower_limit_zero():
+    """omega_limits = (0, 10): the point 0, then a log grid from 1e-11."""
+    fr = frequency_response(loop(), omega_limits=(0.0, 10.0), omega_num=5)
+    np.testing.assert_allclose(fr.omega, [0.0, 1e-11, 1e-7, 1e-3, 10.0],
+                               rtol=1e-12)
+    np.testing.assert_allclose(fr.complex[1:], L_exact(fr.omega[1:]),
+                               rtol=1e-12)
+    assert np.isinf(fr.complex[0])          # the integrator's pole at 0
+    fr = frequency_response(loop(), omega_limits=(1e-20, 1.0), omega_num=3)
+    np.testing.assert_allclose(fr.omega, [1e-20, 1e-10, 1.0], rtol=1e-12)

@@ -102,3 +102,65 @@ def test_find_operating_point_closes_channels_by_identity():
         find_operating_point(sys, [0.], [0.], bogus=3)
     with pytest.raises(TypeError, match="DelaySystem or a python-control"):
         find_operating_point([1, 2], [0.])
+
+
+# ------------------------------------ lossless reflecting channel (singular)
+
+def _tau_coupled(b=0.5, w=np.sqrt(5), k=0.2, T12=0.3, T21=0.4):
+    from wavecontrol.waves.channels import couple, wave_channel
+    from wavecontrol.paper.tau_form import node
+    G = np.diag([0.0, 1.0])
+    ch = wave_channel("tau", G, G, k, k, T12, T21)
+    return couple(node("m1", b, w, True), node("m2", b, w, False), ch)
+
+
+def test_find_operating_point_lossless_reflecting_channel():
+    """'tau' wave channel between two mass nodes, force Fe = 1 on node 1.
+    Closed form (as tests/waves): y1 = y2, k21 tau21 + k12 tau12 = -y1,
+    -w x1 + Fe/w + tau21 = 0, -w x2 + tau12 = 0, y_i = b x_i / w."""
+    b, w, k, Fe = 0.5, np.sqrt(5), 0.2, 1.0
+    sys = _tau_coupled(b, w, k)
+    M = np.array([[-w, 0, 1, 0], [0, -w, 0, 1], [b / w, -b / w, 0, 0],
+                  [b / w, 0, k, k]])
+    x1, x2, t21, t12 = np.linalg.solve(M, [-Fe / w, 0, 0, 0])
+    ref = np.array([x1, b * x1 / w, x2, b * x2 / w])
+    # the channel equations alone are singular: a clear error, not a
+    # generic solver message
+    with pytest.raises(ValueError, match="singular.*lossless reflecting"):
+        linearize(sys, [0.0, 1.0, 0.0, 0.0], [Fe])     # y1 != y2
+    op = find_operating_point(sys, np.zeros(4), [Fe])
+    np.testing.assert_allclose(op.states, ref, rtol=1e-10, atol=1e-12)
+    assert op.channel_values.shape == (sys.nchannels,)
+    # the channel values solve w = g(x, u, w) at that state
+    uw = np.concatenate([[Fe], op.channel_values])
+    z = np.asarray(sys.core.output(0, op.states, uw)).reshape(-1)
+    np.testing.assert_allclose(z[-sys.nchannels:], op.channel_values,
+                               atol=1e-12)
+    # the forces: tau21, tau12 are outputs of the coupled system
+    i21, i12 = (sys.output_labels.index(s) for s in ("tau21[1]",
+                                                      "tau12[1]"))
+    np.testing.assert_allclose(z[[i21, i12]], [t21, t12], rtol=1e-10)
+    # linearise there: from the operating point, or with weq= given
+    lin = linearize(sys, op)
+    lin2 = linearize(sys, op.states, op.inputs, weq=op.channel_values)
+    np.testing.assert_allclose(lin.A, lin2.A, atol=1e-12)
+    # the nodes are linear: x' = A x + B1 u + B2 w vanishes at the point
+    np.testing.assert_allclose(lin.A @ op.states + lin.B1 @ [Fe]
+                               + lin.B2 @ op.channel_values, 0, atol=1e-9)
+    # a guess of the channel values starts the joint search directly
+    op2 = find_operating_point(sys, np.zeros(4), [Fe],
+                               channel_values=np.zeros(sys.nchannels))
+    np.testing.assert_allclose(op2.states, ref, rtol=1e-10, atol=1e-12)
+
+
+def test_channel_value_argument_errors():
+    sys = _tau_coupled()
+    with pytest.raises(ValueError, match="channel_values has 1 entries"):
+        find_operating_point(sys, np.zeros(4), [1.0], channel_values=[0.])
+    with pytest.raises(ValueError, match="weq .* has 1 entries"):
+        linearize(sys, np.zeros(4), [1.0], weq=[0.])
+    plain = ct.ss([[-1.]], [[1.]], [[1.]], [[0.]])
+    with pytest.raises(ValueError, match="without delay channels"):
+        find_operating_point(plain, [0.], [0.], channel_values=[0.])
+    with pytest.raises(ValueError, match="without delay channels"):
+        linearize(plain, [0.], [0.], weq=[0.])

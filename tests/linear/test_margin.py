@@ -12,6 +12,8 @@ from wavecontrol.linear.system import delayss
 from wavecontrol.linear.spectrum import (characteristic_roots,
                                          spectral_abscissa, is_stable)
 from wavecontrol.linear.margin import delay_margin, DelayMargin
+import wavecontrol as wc
+from wavecontrol.linear.system import LinearDelaySystem
 from dde_models import scalar, chain_adjacency, paper_consensus
 
 
@@ -136,3 +138,118 @@ def test_two_mass_pd_delay_margin_cross_checked_by_roots():
     # the D-only coupling: certified for every delay (Theorem 1 of the paper)
     dm0 = delay_margin(linearize(two_mass_pd(0.0), np.zeros(4)))
     assert dm0.factor == np.inf and dm0.bound == np.inf
+
+
+# ---------------------------------------------- delays outside every loop
+
+def _open_loop_delays():
+    s = ct.tf("s")
+    yield delayss([[-1.]], [[1.]], [[1.]],
+                  delayterms=[{"delay": 1.0, "b": [[1.]]}])
+    yield wc.interconnect([wc.delay(1.0, inputs="u", outputs="v"),
+                           ct.tf(1, [1, 1], inputs="v", outputs="y")],
+                          inputs="u", outputs="y")
+    # two delays in series on the reference
+    yield wc.interconnect([wc.delay(0.3, inputs="u", outputs="v"),
+                           wc.delay(0.7, inputs="v", outputs="q"),
+                           ct.tf(1, [1, 1], inputs="q", outputs="y")],
+                          inputs="u", outputs="y")
+
+
+@pytest.mark.parametrize("k", range(3))
+def test_delay_margin_infinite_when_no_delay_in_a_loop(k):
+    """G e^{-sT}: the characteristic roots are those of the core (the
+    closed form -1 here) for every delay, so the margin is infinite."""
+    sys = list(_open_loop_delays())[k]
+    dm = delay_margin(sys)
+    assert dm.factor == np.inf and dm.bound == np.inf
+    assert dm.method == "no delay in a loop" and "every delay" in \
+        dm.evidence
+    for f in [0.1, 1.0, 30.0]:       # roots independent of the delay
+        r = characteristic_roots(sys.scaled(f), num=1)
+        assert r.roots[0] == pytest.approx(-1.0, abs=1e-10)
+
+
+def test_delay_margin_open_loop_delay_unstable_core_is_zero():
+    """An unstable core with the delay outside the loop: unstable for
+    every delay (root +1, closed form)."""
+    sys = wc.interconnect([wc.delay(1.0, inputs="u", outputs="v"),
+                           ct.tf(1, [1, -1], inputs="v", outputs="y")],
+                          inputs="u", outputs="y")
+    dm = delay_margin(sys)
+    assert dm.factor == 0.0
+    assert dm.frequency == 0.0
+
+
+def test_delay_margin_loop_through_two_channels_is_a_loop():
+    """x' = -x - 2 x(t - tau0 - tau1) written with the channel w0 feeding
+    channel 1 (D22): a loop through two channels.  Closed form (Hayes):
+    T* = arccos(-1/2) / sqrt(3) for the total delay, omega = sqrt(3)."""
+    sys = LinearDelaySystem.from_matrices(
+        [[-1.]], None, [[0., -2.]], None, [[1.], [0.]],
+        D22=[[0., 0.], [1., 0.]], delays=[0.3, 0.2])
+    dm = delay_margin(sys)
+    T = np.arccos(-0.5) / np.sqrt(3)
+    assert dm.factor == pytest.approx(T / 0.5, rel=1e-9)
+    assert dm.frequency == pytest.approx(np.sqrt(3), rel=1e-9)
+
+
+# ------------------------------------------------ the grid size (omega_num)
+
+def _readme_closed_loop():
+    P = ct.tf(1, [1, 1, 0], inputs="ud", outputs="y", name="P")
+    D = wc.delay(0.5, inputs="u", outputs="ud", name="D")
+    S = ct.summing_junction(inputs=["r", "-y"], output="u", name="S")
+    return wc.interconnect([P, D, S], inputs="r", outputs="y", name="CL")
+
+
+def test_delay_margin_small_omega_num_is_refused():
+    """README quickstart: s^2 + s + e^{-0.5 s} = 0; the crossing solves
+    w^2 sqrt(1 + w^2) = 1 and the critical delay atan(1/w)/w (closed
+    form), factor 2.30."""
+    CL = _readme_closed_loop()
+    w = np.sqrt((np.sqrt(5) - 1) / 2)
+    T = np.arctan(1 / w) / w
+    for num in [None, 100, 257]:
+        dm = delay_margin(CL, omega_num=num)
+        assert dm.factor == pytest.approx(T / 0.5, rel=1e-10)
+        assert dm.frequency == pytest.approx(w, rel=1e-10)
+    assert round(T / 0.5, 2) == 2.30
+    for bad in [0, 1, 3, 99, 2.5, True]:
+        with pytest.raises(ValueError, match="omega_num"):
+            delay_margin(CL, omega_num=bad)
+
+
+def test_delay_margin_two_crossings_in_one_cell_are_found():
+    """x'' + 2 zeta x' + x + k x(t - tau) = 0, zeta = 1e-3, k = 4e-3: the
+    crossings |P22| = 1 lie at w^2 = 1 -+ sqrt(k^2 - 4 zeta^2 w^2) ... in
+    a band of width ~ k around 1 (closed form below), far narrower than
+    the 100-point grid; the critical delay is the smallest positive tau
+    with e^{-j w tau} = -(1 - w^2 + 2 j zeta w) / k."""
+    zeta, k = 1e-3, 4e-3
+    sys = delayss([[0., 1.], [-1., -2 * zeta]],
+                  delayterms=[(1.0, [[0., 0.], [-k, 0.]])])
+    # (1 - w^2)^2 + 4 zeta^2 w^2 = k^2, a quadratic in v = w^2
+    v = np.roots([1.0, 4 * zeta ** 2 - 2.0, 1.0 - k ** 2])
+    taus = []
+    for w in np.sqrt(v.real):
+        e = -(1 - w ** 2 + 2j * zeta * w) / k
+        assert abs(abs(e) - 1) < 1e-10
+        taus.append(np.remainder(-np.angle(e), 2 * np.pi) / w)
+    i = int(np.argmin(taus))
+    dm = delay_margin(sys, omega_num=100)
+    assert dm.delay == pytest.approx(taus[i], rel=1e-9)
+    assert dm.frequency == pytest.approx(np.sqrt(v.real)[i], rel=1e-9)
+
+
+def test_delay_margin_loop_that_cancels_is_not_a_loop():
+    """w enters as B2 = (1, -1), z = x1 + x2, A = -I: the sparsity pattern
+    has a loop, but C2 (sI - A)^-1 B2 = 0, so det(sI - A - e^{-s tau} B2
+    C2) = (s + 1)^2 for every delay (closed form): margin inf."""
+    sys = LinearDelaySystem.from_matrices(
+        -np.eye(2), None, [[1.], [-1.]], None, [[1., 1.]], delays=[0.7])
+    dm = delay_margin(sys)
+    assert dm.factor == np.inf and dm.method == "no delay in a loop"
+    for f in [0.5, 3.0]:
+        r = characteristic_roots(sys.scaled(f), num=2)
+        np.testing.assert_allclose(r.roots, [-1.0, -1.0], atol=1e-6)

@@ -183,3 +183,28 @@ def test_discrete_time_lft():
     op = find_operating_point(delayss([[0.5]], [[1.]], delayterms=[(
         2, [[0.3]])], dt=1), [0.], [1.0])
     np.testing.assert_allclose(op.states, [1 / 0.2], rtol=1e-9)
+
+
+def test_delayss_without_delay_channels():
+    """An all-zero delay term adds no channel; with an input the result is
+    a LinearDelaySystem with no delay channel whose response is that of
+    control.ss (reference); without an input it is a clear error."""
+    A, B, C = [[-2.]], [[1.]], [[3.]]
+    ref = ct.ss(A, B, C, [[0.]])
+    w = np.array([0.0, 0.7, 5.0])
+    for terms in ([], [(1.0, [[0.]])], [{"delay": 0.4, "b": [[0.]]}]):
+        sys = delayss(A, B, C, delayterms=terms)
+        assert sys.nchannels == 0
+        np.testing.assert_allclose(sys(1j * w), ref(1j * w), rtol=1e-14)
+    # a zero term next to a real one: one channel only
+    sys = delayss(A, B, C, delayterms=[(1.0, [[0.]]), (0.5, [[-1.]])])
+    assert sys.nchannels == 1
+    s = 0.3j
+    assert sys(s) == pytest.approx(3.0 / (s + 2 + np.exp(-0.5 * s)),
+                                   rel=1e-13)
+    for terms in ([], [(1.0, [[0.]])], [(0.0, [[-1.]])]):
+        with pytest.raises(ValueError, match="no input and no delayed "
+                                             "channel"):
+            delayss([[-1.]], delayterms=terms)
+    with pytest.raises(ValueError, match="no input .* and no delay"):
+        LinearDelaySystem.from_matrices([[-1.]], delays=[])

@@ -66,7 +66,14 @@ class StabilityChart:
 
     def plot(self, ax=None, **kwargs):
         """Filled map (stable / unstable), the boundary (abscissa = 0) and
-        the nominal point; returns the matplotlib axes."""
+        the nominal point; returns the matplotlib axes.  Needs at least
+        two values on each axis (ValueError otherwise)."""
+        if self.tau_i.size < 2 or self.tau_j.size < 2:
+            raise ValueError(
+                "StabilityChart.plot: a filled map needs at least 2 delay "
+                f"values on each axis, the chart has {self.tau_i.size} x "
+                f"{self.tau_j.size}; read .stable / .abscissa instead, or "
+                "compute the chart on a finer grid")
         import matplotlib.pyplot as plt
         from matplotlib.colors import ListedColormap
         if ax is None:
@@ -111,7 +118,8 @@ def stability_chart(sys, channels, grid, *, xeq=None, ueq=None,
         Channel(s) whose delay is set by the first and by the second grid
         axis (a sequence sets several channels to the same value).
     grid : (array_like, array_like)
-        Delay values of the two axes (>= 0; whole samples if discrete).
+        Delay values of the two axes (>= 0; whole samples if discrete),
+        at least one each (an empty axis raises ValueError).
     xeq, ueq, params : optional
         Operating point of a non-linear system.
 
@@ -147,6 +155,11 @@ def stability_chart(sys, channels, grid, *, xeq=None, ueq=None,
                         "delay values") from None
     gi = _check_delays(gi, lft.dt, "stability_chart: grid[0]")
     gj = _check_delays(gj, lft.dt, "stability_chart: grid[1]")
+    for k, g in enumerate((gi, gj)):
+        if g.size == 0:
+            raise ValueError(f"stability_chart: grid[{k}] is empty; give "
+                             "at least one delay value per axis (two or "
+                             "more for a map that .plot() can draw)")
     A = np.empty((gj.size, gi.size))
     nominal = lft.tau.copy()
     tall = np.concatenate([gi, gj, nominal])

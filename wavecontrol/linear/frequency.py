@@ -116,9 +116,11 @@ def frequency_response(sys, omega=None, *, omega_limits=None,
         Frequencies in rad/s.  Default: `omega_num` log-spaced points in
         `omega_limits`.
     omega_limits : (float, float), optional
-        Range of the default grid (rad/s).  Default: one decade beyond the
-        core's eigenvalue moduli and the inverse delays (up to the Nyquist
-        frequency in discrete time).
+        Range of the default grid (rad/s), used as given.  Default: one
+        decade beyond the core's eigenvalue moduli and the inverse delays
+        (up to the Nyquist frequency in discrete time).  A lower limit 0
+        gives the point omega = 0 followed by ``omega_num - 1`` points
+        log-spaced from ``1e-12 * omega_limits[1]``.
     omega_num : int, optional
         Number of default points (default 1000: delays make the phase
         wind quickly).
@@ -140,11 +142,18 @@ def frequency_response(sys, omega=None, *, omega_limits=None,
 
     Notes
     -----
-    The response is exact up to rounding: the core is evaluated with a
-    dense complex solve per frequency and the delay loop with a solve of
-    size ``nchannels``.  At a frequency where ``diag(e^{s tau}) - P22`` is
-    singular (a characteristic root on the imaginary axis) the response is
-    infinite.  Neutral systems (D22 != 0) are handled as any other.
+    The response is exact up to rounding.  It is not computed as written
+    above (that divides by ``sI - A`` of the core, singular at a core
+    pole where the delayed system's response is usually finite, and
+    inaccurate near one): at each frequency one dense complex solve of
+    size ``nstates + nchannels`` gives it from the characteristic matrix
+    of the closed channels, ``[[sI - A, -B2], [-C2, diag(e^{s tau}) -
+    D22]]`` (rows scaled so that no exponential overflows), which is
+    singular only
+    at a characteristic root of the delayed system on the imaginary axis;
+    there the response is returned as infinite (or very large).  The cost
+    is that of a dense solve of that size per frequency (no sparsity is
+    used).  Neutral systems (D22 != 0) are handled as any other.
     """
     _check_kwargs(kwargs, "frequency_response")
     if isinstance(sys, (list, tuple)):
@@ -166,8 +175,11 @@ def frequency_response(sys, omega=None, *, omega_limits=None,
         num = 1000 if omega_num is None else int(omega_num)
         if num < 2:
             raise ValueError("frequency_response: omega_num must be >= 2")
-        lo = max(lim[0], lim[1] * 1e-12)
-        omega = np.logspace(np.log10(lo), np.log10(lim[1]), num)
+        if lim[0] > 0:
+            omega = np.logspace(np.log10(lim[0]), np.log10(lim[1]), num)
+        else:           # omega = 0, then a log grid from 1e-12 of the top
+            omega = np.concatenate([[0.0], np.logspace(
+                np.log10(lim[1] * 1e-12), np.log10(lim[1]), num - 1)])
     else:
         if omega_limits is not None or omega_num is not None:
             raise ValueError("frequency_response: give either omega or "
@@ -220,7 +232,8 @@ class AllMargins:
         Spectral abscissa of the closed loop (spectral radius - 1 in
         discrete time) behind `stable`.
     omega_limits : ndarray
-        The band (rad/s) in which crossovers were searched.
+        The band (rad/s) in which crossovers were searched (omega = 0 is
+        checked besides when the band is the default or starts at 0).
     dt : float
         Timebase (0: continuous).
     """
@@ -299,17 +312,55 @@ def _siso_lft(L, func, xeq=None, ueq=None, params=None):
     return lft
 
 
+_PER_DECADE = 200          # log-grid density of the crossover search
+_DELAY_STEP = 0.05         # largest delay phase (rad) per grid step
+_MAX_LINEAR = 100_000      # most points of the linear (delay) grid
+
+
+def _delay_grid_need(lft, lo, hi):
+    """Where the log grid no longer resolves the delay phase: returns
+    ``(w_lin, step)``, the frequency from which a linear grid of step
+    `step` is needed up to `hi` (w_lin >= hi: none needed)."""
+    if not lft.m:
+        return np.inf, np.inf
+    tmax = lft.tau.max() * (lft.dt if lft.dt else 1.0)
+    step = _DELAY_STEP / tmax
+    r = 10.0 ** (1.0 / _PER_DECADE) - 1.0     # relative log step
+    return max(lo, _DELAY_STEP / (tmax * r)), step
+
+
 def _search_grid(lft, lim):
-    """Log grid, refined linearly where delays make the phase wind."""
-    lo, hi = lim
-    lo = max(lo, hi * 1e-9)
-    grid = [np.logspace(np.log10(lo), np.log10(hi), 2000)]
-    if lft.m:
-        tmax = lft.tau.max() * (lft.dt if lft.dt else 1.0)
-        step = 0.05 / tmax           # <= 0.05 rad of delay phase per step
-        nlin = int(min(2e5, np.ceil((hi - lo) / step)))
-        if nlin > 2:
-            grid.append(np.linspace(lo, hi, nlin))
+    """Crossover search grid over the whole band ``lim = (lo, hi)``, lo > 0.
+
+    `_PER_DECADE` log-spaced points per decade; a linear grid of step
+    `_DELAY_STEP` / tau_max where the log grid would let the delay phase
+    turn by more than that; and dense points around lightly damped core
+    poles.  Raises ValueError if the linear grid would need more than
+    `_MAX_LINEAR` points (the caller narrows only a default band)."""
+    lo, hi = float(lim[0]), float(lim[1])
+    ndec = np.log10(hi / lo)
+    grid = [np.logspace(np.log10(lo), np.log10(hi),
+                        int(np.ceil(ndec * _PER_DECADE)) + 2)]
+    w_lin, step = _delay_grid_need(lft, lo, hi)
+    if w_lin < hi:
+        nlin = int(np.ceil((hi - w_lin) / step)) + 1
+        if nlin > _MAX_LINEAR:
+            raise ValueError(
+                f"omega_limits = ({lo:.6g}, {hi:.6g}) rad/s needs {nlin} "
+                "grid points to follow the delay phase (largest delay "
+                f"{lft.tau.max() * (lft.dt if lft.dt else 1.0):.6g} s), more "
+                f"than {_MAX_LINEAR}; give a narrower omega_limits")
+        grid.append(np.linspace(w_lin, hi, nlin))
+    if lft.n:
+        ev = np.linalg.eigvals(lft.A).astype(complex)
+        if lft.dt:
+            with np.errstate(divide="ignore"):
+                ev = np.log(ev) / lft.dt
+        for e in ev[np.isfinite(ev)]:
+            d, w0 = abs(e.real), abs(e.imag)
+            if 0 < d < 0.05 * w0:               # lightly damped pole
+                pts = w0 + d * np.linspace(-20, 20, 161)
+                grid.append(pts[(pts >= lo) & (pts <= hi)])
     return np.unique(np.concatenate(grid))
 
 
@@ -374,36 +425,71 @@ def _crossings(L_of_w, grid):
     return np.array(wpc), np.array(wgc)
 
 
-def _loop_margins(lft, omega_limits, func):
-    if omega_limits is None:
-        f = _features(lft)
-        if lft.dt:
-            lim = np.array([min(f.min() / 100, np.pi / lft.dt / 1e4)
-                            if f.size else np.pi / lft.dt / 1e4,
-                            np.pi / lft.dt])
-        else:
-            hi = 10 * f.max() if f.size else 100.0
-            lo = f.min() / 100 if f.size else 1e-3
-            lim = np.array([lo, hi])
-    else:
-        lim = _check_limits(omega_limits, lft.dt, func)
-    grid = _search_grid(lft, lim)
+def _default_band(lft):
+    f = _features(lft)
+    if lft.dt:
+        nyq = np.pi / lft.dt
+        return np.array([min(f.min() / 100, nyq / 1e4) if f.size else
+                         nyq / 1e4, nyq])
+    hi = 10 * f.max() if f.size else 100.0
+    lo = f.min() / 100 if f.size else 1e-3
+    return np.array([lo, hi])
 
+
+def _fit_delay_grid(lft, lim):
+    """Lower the top of a default band until the delay grid fits."""
+    w_lin, step = _delay_grid_need(lft, lim[0], lim[1])
+    if w_lin < lim[1] and (lim[1] - w_lin) / step + 1 > _MAX_LINEAR:
+        lim = np.array([lim[0], w_lin + (_MAX_LINEAR - 2) * step])
+    return lim
+
+
+def _loop_margins(lft, omega_limits, func):
+    """Crossovers of the loop on the band; returns ``(lim, L_of_w, wpc,
+    wgc, grid, at_zero)`` with `at_zero` True when omega = 0 was checked
+    (a default band, or ``omega_limits[0] == 0``)."""
     def L_of_w(w):
         with np.errstate(all="ignore"):
             return lft.transfer(_point(lft, w))[:, 0, 0]
 
-    if omega_limits is None and not lft.dt:
-        # extend the band past the last gain crossover (loops with large
-        # gain have crossovers above the dynamics)
-        for _ in range(6):
-            mag = np.abs(L_of_w(grid[-20:]))
-            if np.all(mag < 1) or not np.all(np.isfinite(mag)):
-                break
-            lim = np.array([lim[0], lim[1] * 10])
-            grid = _search_grid(lft, lim)
+    if omega_limits is None:
+        lim = _fit_delay_grid(lft, _default_band(lft))
+        at_zero = True
+        if not lft.dt:
+            # extend the band past the last gain crossover (loops with
+            # large gain have crossovers above the dynamics)
+            for _ in range(6):
+                top = np.logspace(np.log10(lim[1]) - 0.1,
+                                  np.log10(lim[1]), 20)
+                mag = np.abs(L_of_w(top))
+                if np.all(mag < 1) or not np.all(np.isfinite(mag)):
+                    break
+                new = _fit_delay_grid(lft, np.array([lim[0], lim[1] * 10]))
+                if new[1] <= lim[1]:
+                    break
+                lim = new
+    else:
+        lim = _check_limits(omega_limits, lft.dt, func)
+        at_zero = lim[0] == 0
+        if at_zero:
+            # a log grid needs a positive start: the default one, or 1e-8
+            # of the top if that is lower (reported in `lim`)
+            lim = np.array([min(_default_band(lft)[0], lim[1] * 1e-8),
+                            lim[1]])
+    try:
+        grid = _search_grid(lft, lim)
+    except ValueError as err:
+        raise ValueError(f"{func}: {err}") from None
     wpc, wgc = _crossings(L_of_w, grid)
-    return lim, L_of_w, wpc, wgc, grid
+    if at_zero:
+        L0 = L_of_w(np.zeros(1))[0]
+        if np.isfinite(L0) and L0.real < 0 and \
+                abs(L0.imag) <= 1e-12 * abs(L0):
+            # phase crossover at omega = 0 (python-control and
+            # ControlSystems.jl report it); drop a duplicate found by the
+            # grid just above 0
+            wpc = np.concatenate([[0.0], wpc[wpc > grid[0] * (1 + 1e-9)]])
+    return lim, L_of_w, wpc, wgc, grid, at_zero
 
 
 def allmargin(L, *, omega_limits=None, xeq=None, ueq=None, params=None,
@@ -419,11 +505,17 @@ def allmargin(L, *, omega_limits=None, xeq=None, ueq=None, params=None,
     L : LinearDelaySystem, DelaySystem or python-control LTI
         The SISO loop transfer function (negative feedback assumed).
     omega_limits : (float, float), optional
-        Band (rad/s) in which crossovers are searched (MATLAB's ``Focus``).
-        Default: from 1/100 of the smallest to 10 times the largest
-        characteristic frequency (core eigenvalue moduli, 1/tau), extended
-        by decades while |L| >= 1 at its top; up to pi/dt in discrete
-        time.
+        Band (rad/s) in which crossovers are searched (MATLAB's ``Focus``),
+        searched as given; a band too wide to follow the delay phase (more
+        than 100000 linear grid points) raises ValueError.  A lower limit
+        0 means: omega = 0 is checked, and the log grid starts at the
+        default lower limit or at 1e-8 times the upper one, whichever is
+        lower (the `omega_limits` of the result says which).  Default:
+        from 1/100 of the smallest to 10 times the largest characteristic
+        frequency (core eigenvalue moduli, 1/tau), extended by decades
+        while |L| >= 1 at its top; up to pi/dt in discrete time; with a
+        long delay and fast dynamics the top is lowered to what the delay
+        grid can resolve (reported in the result); omega = 0 is checked.
     xeq, ueq, params : optional
         Operating point when `L` is non-linear.
 
@@ -436,21 +528,29 @@ def allmargin(L, *, omega_limits=None, xeq=None, ueq=None, params=None,
 
     Notes
     -----
-    Crossovers are located on a grid fine enough for the delay phase
-    (<= 0.05 rad per step) and refined by Brent's method on the exact
-    response; only crossovers inside the band are found, and two crossovers
-    closer than the grid step can be missed.  With a delay the phase keeps
+    Crossovers are located on a grid over the whole band -- 200
+    log-spaced points per decade, linear points where the delay phase
+    would otherwise turn by more than 0.05 rad per step, and dense points
+    around lightly damped core poles -- and refined by Brent's method on
+    the exact response.  Only crossovers inside the band are found, and
+    two crossovers closer than the local grid step can be missed (a
+    resonance sharper than the grid, of a characteristic root that is not
+    a core pole, is the typical case).  With a delay the phase keeps
     decreasing, so there are infinitely many -180 deg crossovers: only
-    those in the band are listed.  Crossovers at omega = 0 are not
-    reported.  Delay margins are meaningful when the loop is stable; a
+    those in the band are listed.  A -180 deg crossover at omega = 0
+    (L(0) real and negative) is reported, with frequency 0, as by
+    python-control and ControlSystems.jl, when the band starts at 0 or is
+    the default; the Nyquist frequency of a discrete loop is not checked
+    separately.  Delay margins are meaningful when the loop is stable; a
     negative phase margin gives the delay (PM + 360)/omega.  `stable` comes
     from the closed loop's characteristic roots
-    (`wavecontrol.characteristic_roots`), not from a Nyquist count.
+    (`wavecontrol.characteristic_roots`), not from a Nyquist count: the
+    margins alone do not tell whether the loop is stable.
     """
     _check_kwargs(kwargs, "allmargin")
     lft = _siso_lft(L, "allmargin", xeq, ueq, params)
-    lim, L_of_w, wpc, wgc, grid = _loop_margins(lft, omega_limits,
-                                                "allmargin")
+    lim, L_of_w, wpc, wgc, grid, _ = _loop_margins(lft, omega_limits,
+                                                   "allmargin")
     Lpc = L_of_w(wpc) if wpc.size else np.zeros(0, complex)
     Lgc = L_of_w(wgc) if wgc.size else np.zeros(0, complex)
     with np.errstate(divide="ignore"):
@@ -498,14 +598,24 @@ def stability_margins(L, returnall=False, *, omega_limits=None, xeq=None,
 
     Notes
     -----
-    Uses the exact response of the delayed loop (see `allmargin`, which also
-    gives the delay margins).  The stability margin is the minimum of
-    |1 + L(j omega)| over the search band only.
+    Uses the exact response of the delayed loop and the search of
+    `allmargin` (which also gives the delay margins); see its Notes for
+    the grid, the band and the crossover at omega = 0.  The stability
+    margin is the minimum of |1 + L(j omega)| over the search band only
+    (omega = 0 included where `allmargin` checks it).
+
+    The margins say nothing about stability by themselves.  Like MATLAB's
+    ``margin``, this function returns a positive phase margin (and gain
+    margins) for a loop whose closed loop is unstable, e.g. one with
+    several -180 deg crossings at which |L| > 1 (with a delay: a high
+    gain, whose gain crossover lies past such crossings).  Check
+    ``allmargin(L).stable`` (from the closed loop's characteristic roots)
+    or `wavecontrol.is_stable` on the closed loop.
     """
     _check_kwargs(kwargs, "stability_margins")
     lft = _siso_lft(L, "stability_margins", xeq, ueq, params)
-    lim, L_of_w, wpc, wgc, grid = _loop_margins(lft, omega_limits,
-                                                "stability_margins")
+    lim, L_of_w, wpc, wgc, grid, at_zero = _loop_margins(
+        lft, omega_limits, "stability_margins")
     with np.errstate(divide="ignore"):
         gm = 1.0 / np.abs(L_of_w(wpc)) if wpc.size else np.zeros(0)
     pm = np.remainder(np.angle(L_of_w(wgc), deg=True), 360.0) - 180.0 \
@@ -513,7 +623,7 @@ def stability_margins(L, returnall=False, *, omega_limits=None, xeq=None,
     # stability margin: local minima of |1 + L| on the grid, refined
     d = np.abs(1 + L_of_w(grid))
     d[~np.isfinite(d)] = np.inf
-    loc = np.flatnonzero((d[1:-1] <= d[:-2]) & (d[1:-1] <= d[2:])) + 1
+    loc = np.flatnonzero((d[1:-1] < d[:-2]) & (d[1:-1] <= d[2:])) + 1
     wms, sm = [], []
     for i in loc:
         r = opt.minimize_scalar(
@@ -522,6 +632,12 @@ def stability_margins(L, returnall=False, *, omega_limits=None, xeq=None,
             options={"xatol": 1e-12 * grid[i]})
         wms.append(r.x)
         sm.append(r.fun)
+    if at_zero:
+        # |1 + L| at omega = 0, a minimum at the band's edge
+        d0 = abs(1 + L_of_w(np.zeros(1))[0])
+        if np.isfinite(d0) and d0 <= d[0]:
+            wms.insert(0, 0.0)
+            sm.insert(0, d0)
     wms, sm = np.array(wms), np.array(sm)
     if returnall:
         return gm, pm, sm, wpc, wgc, wms

@@ -223,17 +223,62 @@ class _LFT:
             return np.exp(s[:, None] * self.tau[None, :])
 
     def transfer(self, s):
-        """Exact G(s) = P11 + P12 (diag(e^{s tau}) - P22)^{-1} P21."""
-        P11, P12, P21, P22 = self.core_response(s)
+        """Exact G(s) = P11 + P12 (diag(e^{s tau}) - P22)^{-1} P21.
+
+        Evaluated without inverting ``sI - A`` of the core alone (which is
+        singular at a core pole even where G is finite): per point one
+        solve of the whole LFT, the characteristic matrix of the closed
+        channels::
+
+            [ sI - A      -B2          ] [x]   [B1 ]
+            [ -c C2   diag(e) - c D22  ] [w] = [c D21] u,
+            y = C1 x + D11 u + D12 w
+
+        with, per channel, ``e = 1, c = e^{-s tau}`` where ``|e^{s tau}|
+        >= 1`` and ``e = e^{s tau}, c = 1`` otherwise (``z^tau`` in
+        discrete time), so that no entry overflows.  Where this matrix is
+        singular (a characteristic root at ``s``) the result is inf."""
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
         if self.m == 0:
-            return P11
-        E = self.delay_operator(s)
-        M = -P22.copy()
-        idx = np.arange(self.m)
-        M[:, idx, idx] += E
-        out = np.empty_like(P11)
-        for i in range(M.shape[0]):
-            out[i] = P11[i] + P12[i] @ _safe_solve(M[i], P21[i])
+            return self.core_response(s)[0]
+        n, m, nu = self.n, self.m, self.nu
+        with np.errstate(all="ignore"):
+            if self.dt:
+                lg = np.log(s)[:, None] * self.tau[None, :]
+            else:
+                lg = s[:, None] * self.tau[None, :]
+            big = lg.real >= 0                       # |e^{s tau}| >= 1
+            diag = np.where(big, 1.0 + 0j, np.exp(np.where(big, 0, lg)))
+            c = np.where(big, np.exp(-np.where(big, lg, 0)), 1.0 + 0j)
+        if self.dt:
+            zero = s == 0
+            diag[zero], c[zero] = 1.0, 0.0          # z^-tau -> 0 at z = 0
+        N = n + m
+        eyen = np.eye(n)
+        rhs0 = np.vstack([self.B1, self.D21]).astype(complex)
+        out = np.empty((s.size, self.ny, nu), dtype=complex)
+        Cy = np.hstack([self.C1, self.D12])
+        chunk = max(1, int(2e6 // max(1, N * N)))
+        for i0 in range(0, s.size, chunk):
+            sl = slice(i0, i0 + chunk)
+            k = s[sl].size
+            M = np.zeros((k, N, N), dtype=complex)
+            M[:, :n, :n] = s[sl, None, None] * eyen - self.A
+            M[:, :n, n:] = -self.B2
+            M[:, n:, :n] = -c[sl, :, None] * self.C2
+            M[:, n:, n:] = -c[sl, :, None] * self.D22
+            M[:, np.arange(n, N), np.arange(n, N)] += diag[sl]
+            R = np.broadcast_to(rhs0, (k, N, nu)).copy()
+            R[:, n:, :] *= c[sl, :, None]
+            with np.errstate(all="ignore"):
+                try:
+                    X = np.linalg.solve(M, R)
+                except np.linalg.LinAlgError:
+                    X = np.stack([_safe_solve(Mi, Ri) for Mi, Ri in
+                                  zip(M, R)])
+                Y = Cy @ X + self.D11
+                Y[~np.all(np.isfinite(X), axis=(1, 2))] = np.inf
+            out[sl] = Y
         return out
 
     def dde_form(self):
@@ -316,8 +361,28 @@ def _call(fun, core, t, x, u, params):
     return fun(t, x, u, params)
 
 
+class _SingularChannels(ValueError):
+    """The steady-state channel equations w = g(x, u, w) are singular at the
+    given state (I - dg/dw singular: e.g. a lossless reflecting wave
+    channel, whose circulating wave is not fixed by x and u)."""
+
+
+def _channel_jacobian(g, w, nch):
+    """dg/dw by central differences (exact for a channel map linear in w)."""
+    J = np.empty((nch, nch))
+    for k in range(nch):
+        h = 1e-6 * max(1.0, abs(w[k]))
+        e = np.zeros(nch)
+        e[k] = h
+        J[:, k] = (g(w + e) - g(w - e)) / (2 * h)
+    return J
+
+
 def _solve_channels(core, nch, t, x, u, params, func="linearize"):
-    """Channel values at steady state: w = z = g(t, x, [u; w])."""
+    """Channel values at steady state: w = z = g(t, x, [u; w]).
+
+    Raises `_SingularChannels` (a ValueError) when ``I - dg/dw`` is
+    singular there, a plain ValueError when the solve fails otherwise."""
     if nch == 0:
         return np.zeros(0)
 
@@ -334,6 +399,23 @@ def _solve_channels(core, nch, t, x, u, params, func="linearize"):
     res = root(lambda v: g(v) - v, w, tol=1e-13)
     if not res.success or not np.allclose(g(res.x), res.x, atol=1e-9,
                                           rtol=1e-9):
+        J = _channel_jacobian(g, np.asarray(res.x, float), nch)
+        sv = np.linalg.svd(np.eye(nch) - J, compute_uv=False)
+        small = sv <= 1e-8 * max(1.0, sv[0])
+        if small.any():
+            raise _SingularChannels(
+                f"{func}: the steady-state channel equations w = g(x, u, w) "
+                "(a delay is the identity at steady state) are singular: "
+                f"I - dg/dw has {int(small.sum())} zero singular value(s), "
+                "as for a lossless reflecting wave channel, whose "
+                "circulating wave (the channel force) is not determined by "
+                "the state and input alone: at most states the equations "
+                "have no solution, at the others infinitely many.  Give the "
+                "channel values: weq= to linearize (e.g. the channel "
+                "outputs z at the end of a simulation that has settled), or "
+                "an operating point from wavecontrol.find_operating_point, "
+                "which then solves states and channel values together "
+                "(channel_values= is its initial guess)")
         raise ValueError(
             f"{func}: could not solve the steady-state channel equations "
             "z = g(x, u, w), w = z (a delay is the identity at steady state)"
@@ -342,19 +424,23 @@ def _solve_channels(core, nch, t, x, u, params, func="linearize"):
 
 
 def _linearize_core(sys, xeq, ueq=None, params=None, *, t=0, name=None,
-                    eps=1e-6):
+                    eps=1e-6, weq=None):
     """The work of `wavecontrol.linearize` short of wrapping the result.
 
     Returns a `control.StateSpace`: for a system without delays, what
     `control.linearize` returns (named `name`); for a DelaySystem, the
     linearisation of its core (inputs ``[u; w]``, outputs ``[y; z]``) at
-    ``(xeq, [ueq; weq])`` with ``weq`` solved from ``w = z``, the delays
-    left to the caller."""
+    ``(xeq, [ueq; weq])`` with ``weq`` solved from ``w = z`` unless given
+    (as `weq`, or as the ``channel_values`` attribute of an operating point
+    from `wavecontrol.find_operating_point`), the delays left to the
+    caller."""
     if not isinstance(sys, ct.InputOutputSystem):
         raise TypeError("linearize: sys must be a DelaySystem or a "
                         f"python-control system, got {type(sys).__name__}")
     if isinstance(xeq, OperatingPoint):
         ueq = xeq.inputs if ueq is None else ueq
+        if weq is None:
+            weq = getattr(xeq, "channel_values", None)
         xeq = xeq.states
         if xeq is None:
             raise ValueError("linearize: the operating point has no states "
@@ -363,6 +449,9 @@ def _linearize_core(sys, xeq, ueq=None, params=None, *, t=0, name=None,
         raise ValueError("linearize: xeq (state or OperatingPoint) is "
                          "required")
     if not _is_delay_system(sys):
+        if weq is not None:
+            raise ValueError("linearize: weq (channel values) given for a "
+                             "system without delay channels")
         x = _vector(xeq, sys.nstates, "xeq", "linearize")
         u = _vector(ueq, sys.ninputs, "ueq", "linearize")
         lin_kw = {"name": name} if name is not None else {}
@@ -373,7 +462,10 @@ def _linearize_core(sys, xeq, ueq=None, params=None, *, t=0, name=None,
     nu = core.ninputs - m
     x = _vector(xeq, core.nstates, "xeq", "linearize")
     u = _vector(ueq, nu, "ueq", "linearize")
-    w = _solve_channels(core, m, t, x, u, params)
+    if weq is None:
+        w = _solve_channels(core, m, t, x, u, params)
+    else:
+        w = _vector(weq, m, "weq (channel values)", "linearize")
     if isinstance(core, ct.StateSpace):     # incl. LinearICSystem: exact
         return core
     return ct.linearize(core, x, np.concatenate([u, w]), t=t,

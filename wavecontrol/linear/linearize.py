@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 import control as ct
+from control.nlsys import OperatingPoint
 
 from .lft import (_call, _check_kwargs, _is_delay_system, _linearize_core,
-                  _linearized_name, _solve_channels)
+                  _linearized_name, _solve_channels, _SingularChannels,
+                  _vector)
 from .system import LinearDelaySystem
 
 __all__ = ["linearize", "find_operating_point"]
@@ -57,8 +59,68 @@ def _closed_core(sys):
                     name=f"{getattr(sys, 'name', 'sys')}$steady")
 
 
+def _joint_core(sys):
+    """The core with the channel values as extra unknowns: states
+    ``[x; w]``, dynamics ``[f(x, [u; w]); g(x, [u; w]) - w]``, outputs y.
+    Its equilibria are the steady states of `sys` with their channel
+    values (for singular channel equations, where `_closed_core` fails)."""
+    core, m = sys.core, int(len(sys.delays))
+    n, nu, ny = core.nstates, core.ninputs - m, core.noutputs - m
+
+    def _split(xa, u):
+        xa = np.asarray(xa, float).reshape(-1)
+        u = np.zeros(0) if nu == 0 else np.asarray(u, float).reshape(-1)
+        return xa[:n], np.concatenate([u, xa[n:]]), xa[n:]
+
+    def upd(t, xa, u, params):
+        x, uw, w = _split(xa, u)
+        dx = np.asarray(_call(core.dynamics, core, t, x, uw, params),
+                        float).reshape(-1)
+        z = np.asarray(_call(core.output, core, t, x, uw, params),
+                       float).reshape(-1)[ny:]
+        return np.concatenate([dx, z - w])
+
+    def out(t, xa, u, params):
+        x, uw, _ = _split(xa, u)
+        return np.asarray(_call(core.output, core, t, x, uw, params),
+                          float).reshape(-1)[:ny]
+
+    return ct.nlsys(upd, out, inputs=core.input_labels[:nu],
+                    outputs=core.output_labels[:ny],
+                    states=list(core.state_labels)
+                    + [f"w$[{k}]" for k in range(m)], dt=core.dt,
+                    name=f"{getattr(sys, 'name', 'sys')}$steady_joint")
+
+
+def _find_joint(sys, initial_state, inputs, outputs, t, params,
+                channel_values, kwargs):
+    """find_operating_point of `_joint_core`; returns an OperatingPoint
+    over the states of `sys` with the attribute ``channel_values``."""
+    core, m = sys.core, int(len(sys.delays))
+    n = core.nstates
+    kw = dict(kwargs)
+    if "x0" in kw:
+        initial_state = kw.pop("x0")
+    x0 = _vector(initial_state, n, "initial_state", "find_operating_point")
+    w0 = _vector(channel_values, m, "channel_values", "find_operating_point")
+    if kw.get("dx0") is not None:
+        kw["dx0"] = np.concatenate([
+            _vector(kw["dx0"], n, "dx0", "find_operating_point"),
+            np.zeros(m)])
+    op = ct.find_operating_point(_joint_core(sys), np.concatenate([x0, w0]),
+                                 inputs, outputs, t=t, params=params, **kw)
+    states = None if op.states is None else np.asarray(op.states)[:n]
+    chan = None if op.states is None else np.asarray(op.states)[n:]
+    res = OperatingPoint(states, op.inputs, op.outputs, op.result,
+                         return_outputs=op.return_outputs,
+                         return_result=op.return_result)
+    res.channel_values = chan
+    return res
+
+
 def find_operating_point(sys, initial_state=0., inputs=None, outputs=None,
-                         t=0, params=None, **kwargs):
+                         t=0, params=None, *, channel_values=None,
+                         **kwargs):
     """Find an operating point (equilibrium) of a delayed system.
 
     At steady state every delay is the identity, ``w = z``, so this is
@@ -78,6 +140,10 @@ def find_operating_point(sys, initial_state=0., inputs=None, outputs=None,
     t : float, optional
     params : dict, optional
         Parameters passed to the core's update and output functions.
+    channel_values : array_like, optional
+        Initial guess of the channel values w (one per delay channel).
+        Given, states and channel values are solved together (see Notes);
+        default: only when the channel equations are singular, from 0.
     **kwargs
         Any other keyword of `control.find_operating_point` (``iu, iy, ix,
         idx, dx0, root_method, root_kwargs, return_outputs,
@@ -88,27 +154,50 @@ def find_operating_point(sys, initial_state=0., inputs=None, outputs=None,
     control.OperatingPoint
         ``states``, ``inputs`` (external u) and ``outputs`` (external y);
         unpacks as ``xeq, ueq`` like python-control's.  It can be passed
-        to `linearize`.
+        to `linearize`.  When states and channel values were solved
+        together it also has ``channel_values`` (the w at steady state),
+        which `linearize` then uses.
 
     Notes
     -----
     The equilibrium does not depend on the delay values.  Its stability
     does: use `wavecontrol.characteristic_roots` on the
     linearisation.
+
+    For a lossless reflecting channel (the 'tau', 'original', 'negative'
+    and 'scattering' wave forms) the channel equations ``w = g(x, u, w)``
+    alone are singular: the wave that circulates in the channel (the
+    channel force) is not fixed by the state, so they cannot be solved at
+    each evaluation.  Then (or when `channel_values` is given) the search
+    is over states and channel values together, ``f(x, [u; w]) = 0``,
+    ``g(x, [u; w]) = w``, with `control.find_operating_point` on that
+    larger system (its state indices ``ix``, ``idx`` and ``dx0`` refer to
+    the states of `sys`; the channel equations are always imposed).  A
+    wave component that no node feeds or reads stays undetermined even so
+    (its value stays at the guess if the solver accepts it).
     """
     if not isinstance(sys, ct.InputOutputSystem):
         raise TypeError("find_operating_point: sys must be a DelaySystem or "
                         f"a python-control system, got {type(sys).__name__}")
-    if _is_delay_system(sys):
-        target = _closed_core(sys)
-    else:
-        target = sys
-    return ct.find_operating_point(target, initial_state, inputs, outputs,
-                                   t=t, params=params, **kwargs)
+    if not _is_delay_system(sys):
+        if channel_values is not None:
+            raise ValueError("find_operating_point: channel_values given "
+                             "for a system without delay channels")
+        return ct.find_operating_point(sys, initial_state, inputs, outputs,
+                                       t=t, params=params, **kwargs)
+    if channel_values is None:
+        try:
+            return ct.find_operating_point(
+                _closed_core(sys), initial_state, inputs, outputs, t=t,
+                params=params, **kwargs)
+        except _SingularChannels:
+            pass                  # lossless reflections: solve w with x
+    return _find_joint(sys, initial_state, inputs, outputs, t, params,
+                       channel_values, kwargs)
 
 
 def linearize(sys, xeq, ueq=None, params=None, *, t=0, name=None,
-              eps=1e-6, **kwargs):
+              eps=1e-6, weq=None, **kwargs):
     """Linearise a delayed system at an operating point.
 
     A delay is the identity at steady state, so the core is linearised with
@@ -130,6 +219,13 @@ def linearize(sys, xeq, ueq=None, params=None, *, t=0, name=None,
         Name of the result (default: ``'<name>$linearized'``).
     eps : float, optional
         Finite-difference step of `control.linearize` for non-linear cores.
+    weq : array_like, optional
+        Channel values w to linearise at (one per delay channel), instead
+        of solving ``w = z``; default: those of an operating point from
+        `find_operating_point` that has them, else solved.  Needed when
+        the channel equations are singular (lossless reflecting wave
+        channels), e.g. the channel outputs z at the end of a settled
+        simulation.
 
     Returns
     -------
@@ -146,7 +242,8 @@ def linearize(sys, xeq, ueq=None, params=None, *, t=0, name=None,
     model of the delayed system.
     """
     _check_kwargs(kwargs, "linearize")
-    lin = _linearize_core(sys, xeq, ueq, params, t=t, name=name, eps=eps)
+    lin = _linearize_core(sys, xeq, ueq, params, t=t, name=name, eps=eps,
+                          weq=weq)
     if not _is_delay_system(sys):
         return lin
     if name is None:

@@ -115,6 +115,97 @@ def _p22(lft, omega):
     return out
 
 
+def _channel_graph(lft):
+    """Which channel feeds which through the core: ``G[i, j]`` is True if
+    the delay-free path from w_j to z_i (D22[i, j] and the Markov
+    parameters C2_i A^k B2_j, k < n) is not identically zero.  Computed
+    with an orthonormal Krylov basis of each column of B2 (the reachable
+    subspace), relative tolerance 1e-10."""
+    n, m = lft.n, lft.m
+    scale = max(1.0, np.linalg.norm(lft.A, 2) if n else 0.0)
+    nb = np.linalg.norm(lft.B2, 2) if n and m else 0.0
+    nc = np.linalg.norm(lft.C2, 2) if n and m else 0.0
+    nd = np.linalg.norm(lft.D22, 2) if m else 0.0
+    tol = 1e-10 * max(nb * nc, nd, 1e-300)
+    G = np.abs(lft.D22) > tol
+    if n == 0 or nb == 0 or nc == 0:
+        return G
+    for j in range(m):
+        b = lft.B2[:, j]
+        nrm = np.linalg.norm(b)
+        if nrm == 0:
+            continue
+        Q = [b / nrm]
+        v = Q[0]
+        for _ in range(n - 1):                # Arnoldi on (A / scale, b)
+            v = lft.A @ v / scale
+            for q in Q:
+                v = v - (q @ v) * q
+            for q in Q:                       # re-orthogonalise
+                v = v - (q @ v) * q
+            h = np.linalg.norm(v)
+            if h <= 1e-12:
+                break
+            v = v / h
+            Q.append(v)
+        Q = np.array(Q).T                     # (n, k) orthonormal
+        # z_i reachable from w_j iff C2_i has a component in span(Q)
+        G[:, j] |= np.linalg.norm(lft.C2 @ Q, axis=1) * nrm > tol
+    return G
+
+
+def _structural_loops(lft):
+    """True if, on the sparsity pattern of the core, some channel lies on a
+    cycle: nodes are the states and the channels (w_j = delayed z_j),
+    edges A[i, k], B2[i, j] (channel -> state), C2[i, k] (state ->
+    channel), D22[i, j].  Sparse strongly connected components: cheap for
+    large networks."""
+    from scipy.sparse import bmat, csr_matrix, diags
+    from scipy.sparse.csgraph import connected_components
+    n, m = lft.n, lft.m
+    if np.any(np.diag(lft.D22) != 0):
+        return True
+    # adjacency[to, from]; the graph is transposed consistently, so the
+    # components do not depend on the direction convention
+    def pat(M):
+        return csr_matrix((np.asarray(M) != 0).astype(float))
+    if n == 0:
+        G = pat(lft.D22)
+    else:
+        G = bmat([[pat(lft.A), pat(lft.B2)], [pat(lft.C2), pat(lft.D22)]],
+                 format="csr")
+    G = G - diags(G.diagonal())                 # state self-loops: no matter
+    ncomp, lab = connected_components(G, directed=True, connection="strong")
+    sizes = np.bincount(lab, minlength=ncomp)
+    return bool(np.any(sizes[lab[n:]] > 1))
+
+
+def _delays_in_loops(lft):
+    """True if some channel lies on a cycle of the channel graph (the
+    characteristic equation can then depend on the delays); False when the
+    graph is acyclic, so det(I - diag(e^{-s tau}) P22(s)) = 1 for all s
+    and delays (open-loop, reference or measurement delays).
+
+    First structurally (sparsity pattern); if that finds a cycle and the
+    system is small enough (m n^3 <= 1e9), numerically with the Krylov
+    test of `_channel_graph`, which also sees paths whose transfer
+    vanishes identically."""
+    if not _structural_loops(lft):
+        return False
+    if lft.m * max(lft.n, 1) ** 3 > 1e9:
+        return True
+    G = _channel_graph(lft).astype(float)
+    m = lft.m
+    R = G.copy()                              # paths of length 1..m
+    P = G.copy()
+    for _ in range(m - 1):
+        P = np.minimum(P @ G, 1.0)
+        R = np.maximum(R, P)
+        if np.any(np.diag(R) > 0):
+            return True
+    return bool(np.any(np.diag(R) > 0))
+
+
 def _polish_crossing(lft, omega, s, maxiter=50):
     """2-D Newton on det M(j omega; s tau) = 0 in the real unknowns
     (omega, s).  Returns (omega, s, ok)."""
@@ -154,11 +245,33 @@ def _count_outside(P):
     return np.sum(np.abs(ev) > 1.0, axis=-1), ev
 
 
+def _refine_near_circle(lft, wgrid, rounds=4, sub=16):
+    """Subdivide the cells next to each local minimum of the distance
+    d(omega) = min_k |log |mu_k(P22(j omega))|| of the eigenvalues to the
+    unit circle (where two crossings can hide in one cell), `rounds`
+    times."""
+    for _ in range(rounds):
+        ev = np.linalg.eigvals(_p22(lft, wgrid))
+        with np.errstate(divide="ignore"):
+            d = np.min(np.abs(np.log(np.abs(ev))), axis=-1)
+        d[~np.isfinite(d)] = np.inf
+        if wgrid.size < 3:
+            break
+        loc = np.flatnonzero((d[1:-1] < d[:-2]) & (d[1:-1] <= d[2:])) + 1
+        if loc.size == 0:
+            break
+        new = [np.linspace(wgrid[i - 1], wgrid[i + 1], 2 * sub + 1)
+               for i in loc]
+        wgrid = np.unique(np.concatenate([wgrid] + new))
+    return wgrid
+
+
 def _single_delay_crossings(lft, wgrid):
     """All (omega, s) with j omega a root for delays s*tau, for a system
     whose channels share one delay tau: e^{j omega s tau} is then an
     eigenvalue of P22(j omega) on the unit circle."""
     tau = lft.tau[0]
+    wgrid = _refine_near_circle(lft, wgrid)
     cnt, _ = _count_outside(_p22(lft, wgrid))
     out = []
     for i in np.flatnonzero(cnt[1:] != cnt[:-1]):
@@ -224,6 +337,9 @@ def _winding_crossings(lft, wgrid, sgrid):
     return out
 
 
+_MIN_OMEGA_NUM = 100      # smallest frequency grid delay_margin accepts
+
+
 def delay_margin(sys, *, scale_max: float = 10.0, xeq=None, ueq=None,
                  params=None, omega_num: Optional[int] = None,
                  **kwargs) -> DelayMargin:
@@ -242,7 +358,9 @@ def delay_margin(sys, *, scale_max: float = 10.0, xeq=None, ueq=None,
         Operating point of a non-linear system.
     omega_num : int, optional
         Number of frequency samples of the search (default 4000 for one
-        delay; chosen from the phase resolution for several).
+        delay, 3000 for the delay-independent test of several; at least
+        100, fewer raise ValueError).  With one delay the grid is refined
+        where an eigenvalue of P22 comes near the unit circle.
 
     Returns
     -------
@@ -255,7 +373,8 @@ def delay_margin(sys, *, scale_max: float = 10.0, xeq=None, ueq=None,
     ValueError
         Discrete-time systems (use `allmargin` for loop delay margins in
         samples, or `stability_chart`), systems without delays, unknown
-        keywords, a non-linear system without operating point.
+        keywords, a non-linear system without operating point, `omega_num`
+        below 100 or not an integer.
 
     Notes
     -----
@@ -264,11 +383,23 @@ def delay_margin(sys, *, scale_max: float = 10.0, xeq=None, ueq=None,
     |Im| of roots with Re >= 0, see `characteristic_roots`); at such a crossing ``det(I - diag(e^{-j omega
     s tau}) P22(j omega)) = 0`` with P22 the channel loop of the core.
 
+    * No delay in a loop (no channel feeds back on itself through the
+      core, e.g. a delay on the reference or on the output of an open
+      loop G e^{-sT}): the characteristic roots do not depend on the
+      delays, so the factor is inf if the system is stable for vanishing
+      delays (0 otherwise), method ``'no delay in a loop'``.  The test is
+      on the sparsity pattern of the core, then (when that finds a loop
+      and ``nchannels * nstates**3 <= 1e9``) on its Krylov subspaces
+      (relative tolerance 1e-10); a loop whose delay dependence cancels
+      only in the determinant is not recognised and goes to the searches
+      below, which then find no crossing.
     * One distinct delay: ``e^{j omega s tau}`` must be an eigenvalue of
       P22(j omega) on the unit circle.  The number of eigenvalues outside
-      the unit circle is tracked on a frequency grid, its changes located by
-      bisection, and each crossing polished by Newton in (omega, s).  All
-      scalings are covered (crossings recur periodically in s).
+      the unit circle is tracked on a frequency grid, refined (4 rounds of
+      16-fold subdivision) around each local minimum of the eigenvalues'
+      distance to the circle, its changes located by bisection, and each
+      crossing polished by Newton in (omega, s).  All scalings are covered
+      (crossings recur periodically in s).
     * Several delays: first the delay-independent test
       ``rho(|P22(j omega)|) < 1`` for all sampled omega (then no root can
       reach the axis for *any* delays, not only scalings: factor inf,
@@ -277,7 +408,7 @@ def delay_margin(sys, *, scale_max: float = 10.0, xeq=None, ueq=None,
       scale_max], and polished by Newton.
 
     Both searches are on grids: two crossings within one cell can be
-    missed, and crossings at omega below 1e-6 times the bound are not
+    missed (less likely with one delay, thanks to the refinement), and crossings at omega below 1e-6 times the bound are not
     resolved.  Structural roots (lambda = 0 for every delay: consensus
     agreement modes) are ignored and counted in `n_structural`.  The system
     must be stable for vanishing delays (otherwise the factor is 0).
@@ -286,6 +417,13 @@ def delay_margin(sys, *, scale_max: float = 10.0, xeq=None, ueq=None,
     destabilise them).
     """
     _check_kwargs(kwargs, "delay_margin")
+    if omega_num is not None:
+        if isinstance(omega_num, (bool, np.bool_)) or not isinstance(
+                omega_num, (int, np.integer)) or omega_num < _MIN_OMEGA_NUM:
+            raise ValueError(
+                f"delay_margin: omega_num must be an integer >= "
+                f"{_MIN_OMEGA_NUM} (the frequency samples of the crossing "
+                f"search; fewer cannot resolve it), got {omega_num!r}")
     if not (np.isfinite(scale_max) and scale_max > 0):
         raise ValueError(f"delay_margin: scale_max must be finite and > 0, "
                          f"got {scale_max!r}")
@@ -326,6 +464,13 @@ def delay_margin(sys, *, scale_max: float = 10.0, xeq=None, ueq=None,
                       "zero-delay limit",
                       f"unstable for vanishing delays: A + B2 (I - D22)^-1 "
                       f"C2 has the eigenvalue {nonstruct[k]:.6g}")
+    if not _delays_in_loops(lft):
+        return result(np.inf, np.nan, np.inf, "no delay in a loop",
+                      "no channel feeds back on itself through the core "
+                      "(every delay is outside the loops, e.g. on a "
+                      "reference, an input or an output), so the "
+                      "characteristic roots do not depend on the delays: "
+                      "stable for vanishing delays, hence for all delays")
     wmax = 1.02 * (_neutral_bound(lft, 0.0) if lft.neutral
                    else _box(lft, 0.0)[1])
     if lft.neutral:

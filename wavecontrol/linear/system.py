@@ -142,6 +142,11 @@ class LinearDelaySystem(_LFTSystem):
         C1 = np.zeros((0, n)) if C1 is None else \
             np.atleast_2d(np.asarray(C1, dtype=float))
         nu, ny = B1.shape[1], C1.shape[0]
+        if nu + m == 0 and n > 0:
+            raise ValueError(
+                "from_matrices: no input (B1) and no delay: python-control "
+                "cannot hold a state-space core without inputs; give B1, or "
+                "at least one delayed channel")
         B1 = _as_matrix(B1, (n, nu), "B1")
         B2 = _as_matrix(B2, (n, m), "B2", "one column per delay")
         C1 = _as_matrix(C1, (ny, n), "C1")
@@ -353,6 +358,7 @@ def delayss(A, B=None, C=None, D=None, delayterms=(), *, dt=0, name=None,
             isinstance(delayterms, tuple) and len(delayterms) == 2
             and isinstance(delayterms[0], numbers.Real)):
         delayterms = [delayterms]
+    delayterms = list(delayterms)
     taus, B2c, D12c, C2r, D21r = [], [], [], [], []
     for j, term in enumerate(delayterms):
         if isinstance(term, dict):
@@ -394,6 +400,15 @@ def delayss(A, B=None, C=None, D=None, delayterms=(), *, dt=0, name=None,
                 C2r.append(np.zeros(n))
                 D21r.append(np.eye(nu)[i])
     m = len(taus)
+    if m == 0 and nu == 0 and n > 0:
+        raise ValueError(
+            "delayss: the model has no input and no delayed channel ("
+            + ("delayterms is empty" if len(delayterms) == 0 else
+               "every delay term is zero or has zero delay")
+            + "), so nothing is delayed and python-control cannot hold a "
+            "state-space core without inputs; give a non-zero delay term, "
+            "or an input matrix B (then the result is a LinearDelaySystem "
+            "with no delay channel)")
     B2 = np.array(B2c).T.reshape(n, m)
     D12 = np.array(D12c).T.reshape(ny, m)
     C2 = np.array(C2r).reshape(m, n)
