@@ -208,3 +208,21 @@ def test_delayss_without_delay_channels():
             delayss([[-1.]], delayterms=terms)
     with pytest.raises(ValueError, match="no input .* and no delay"):
         LinearDelaySystem.from_matrices([[-1.]], delays=[])
+
+
+def test_algebra_of_linear_parts_gives_a_linear_delay_system():
+    # every part linear: the result is a LinearDelaySystem (its exact
+    # transfer function available as sys(s)); a nonlinear part: not
+    D = wc.delay(1.0)
+    assert isinstance(D, LinearDelaySystem)
+    P = ct.tf(2, [5, 1])
+    L = P * D
+    CL = L.feedback()
+    assert isinstance(L, LinearDelaySystem) and isinstance(CL,
+                                                         LinearDelaySystem)
+    s = np.array([0.3j, 1.0 + 2j])
+    Ls = 2 / (5 * s + 1) * np.exp(-s)
+    np.testing.assert_allclose(CL(s), Ls / (1 + Ls), rtol=1e-12)
+    N = ct.nlsys(lambda t, x, u, p: -x + u, lambda t, x, u, p: x,
+                 inputs=1, outputs=1, states=1)
+    assert type(D * N) is wc.DelaySystem

@@ -318,10 +318,23 @@ class DelaySystem(ct.InputOutputSystem):
         self._core = core
 
     # -- block-diagram algebra (exact: the channels are carried over) --------
+    #: the subclass holding linear LFTs (`LinearDelaySystem`), declared by
+    #: its class statement (``linear_form=True``); None until it is defined
+    _linear_form = None
+
+    def __init_subclass__(cls, linear_form: bool = False, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if linear_form:
+            DelaySystem._linear_form = cls
+
     @classmethod
     def _from_parts(cls, core, delays) -> "DelaySystem":
-        """Wrap the ``(core, delays)`` of an algebra result.  A subclass
-        overrides this to return its own class where it applies."""
+        """Wrap the ``(core, delays)`` of an algebra result: the linear form
+        when the core is a state space (every part linear), else a
+        `DelaySystem`."""
+        lin = DelaySystem._linear_form
+        if lin is not None and isinstance(core, ct.StateSpace):
+            return lin(core, delays)
         return DelaySystem(core, delays)
 
     def __mul__(self, other):
@@ -469,7 +482,7 @@ def delay(T, inputs=1, outputs=None, name: str | None = None, dt=None
                  inputs=in_labels + _channel_labels(CHANNEL_IN, m),
                  outputs=out_labels + _channel_labels(CHANNEL_OUT, m),
                  name=name, **kw)
-    return DelaySystem(core, tau[chan])
+    return DelaySystem._from_parts(core, tau[chan])
 
 
 def interconnect(syslist, connections=None, inplist=None, outlist=None,

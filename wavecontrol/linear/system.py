@@ -36,7 +36,7 @@ __all__ = ["LinearDelaySystem", "delayss"]
 # LinearDelaySystem
 # ---------------------------------------------------------------------------
 
-class LinearDelaySystem(_LFTSystem):
+class LinearDelaySystem(_LFTSystem, linear_form=True):
     """Linear system with internal delays (LFT with a StateSpace core).
 
     ``LinearDelaySystem(core, delays, name=None)`` closes the last
@@ -270,8 +270,12 @@ class LinearDelaySystem(_LFTSystem):
         Ak = [lft.B2[:, g] @ lft.C2[g] for g in groups]
         return lft.A, h, Ak
 
-    def __call__(self, s, squeeze=None):
+    def __call__(self, s, squeeze=None, *args):
         """Exact transfer matrix at complex point(s) `s` (z if discrete)."""
+        if args:
+            # called as f(t, x, u, params): control.nlsys took the system
+            # for an update function
+            DelaySystem.__call__(self)
         s_arr = np.asarray(s, dtype=complex)
         G = self._blocks().transfer(s_arr.reshape(-1))
         G = np.moveaxis(G, 0, -1).reshape(
