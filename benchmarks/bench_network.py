@@ -44,15 +44,16 @@ TIMES = np.linspace(0, T_END, 201)
 
 
 def build(kind, n, seed=0):
-    import wavecontrol.networks.network as wn
+    from wavecontrol.networks.graphs import lattice_graph, ring_graph
+    from wavecontrol.networks.network import consensus_network
     if kind == "ring":
-        edges = wn.ring_graph(n)
+        edges = ring_graph(n)
     else:
         side = int(round(np.sqrt(n)))
-        edges = wn.lattice_graph(side, side)
+        edges = lattice_graph(side, side)
         n = side * side
-    net = wn.consensus_network(edges, gain=1.0,
-                               delays=("uniform", *DELAYS, seed))
+    net = consensus_network(edges, gain=1.0,
+                            delays=("uniform", *DELAYS, seed))
     return net, n
 
 

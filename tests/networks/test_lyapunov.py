@@ -9,8 +9,8 @@ from scipy.integrate import cumulative_simpson
 
 from wavecontrol.contraction.certify import certify
 from wavecontrol.networks.lyapunov import LyapunovKrasovskii, network_lyapunov
-from wavecontrol.networks.network import (Network, chain_graph, consensus_network,
-                                 lattice_graph, ring_graph)
+from wavecontrol.networks.graphs import chain_graph, lattice_graph, ring_graph
+from wavecontrol.networks.network import Network, consensus_network
 
 DELAYS = ("uniform", 0.3, 0.7, 1)
 T = np.linspace(0, 4, 401)

@@ -1,5 +1,6 @@
-"""Network builder: paper examples against closed forms, hand-written
-models and the exact discrete recursion; the two build paths; error paths."""
+"""`Network` and `consensus_network`: paper examples against closed forms,
+hand-written models and the exact discrete recursion; leaders; the choice
+of build path; `random_delays`; state forms; error paths of `simulate`."""
 
 import numpy as np
 import pytest
@@ -9,13 +10,15 @@ from hypothesis import given, settings, HealthCheck, strategies as st
 from scipy.linalg import expm
 
 import wavecontrol as wc
-from wavecontrol.networks.network import (Network, Leader, Link, consensus_network,
-                                 random_delays, chain_graph, ring_graph,
-                                 lattice_graph, BLOCK_DIAGRAM_MAX_NODES)
-from wavecontrol.networks.agreement import agreement_error, time_to_agreement
+from wavecontrol.networks.graphs import chain_graph, ring_graph
+from wavecontrol.networks.network import (BLOCK_DIAGRAM_MAX_NODES, Network,
+                                          consensus_network, random_delays)
+from wavecontrol.networks.specs import Leader, Link
+from wavecontrol.networks.agreement import agreement_error
+
+from network_cases import TIGHT, cubic_node, random_connected_graph
 
 X0 = np.array([3.0, -1.0, 4.0, 1.0, -5.0, 9.0])
-TIGHT = dict(rtol=1e-10, atol=1e-12)
 
 
 def explicit_model(n, src, dst, gains, delays, m=1):
@@ -205,57 +208,7 @@ def test_system_leader_agrees_with_function_leader():
         assert np.max(np.abs(rs.outputs - rf.outputs)) < 1e-7, path
 
 
-# -- the two build paths -------------------------------------------------------
-def random_connected_graph(n, extra, seed):
-    rng = np.random.default_rng(seed)
-    edges = [(int(rng.integers(0, k)), k) for k in range(1, n)]
-    while len(edges) < n - 1 + extra:
-        a, b = sorted(rng.choice(n, 2, replace=False).tolist())
-        if (a, b) not in edges:
-            edges.append((a, b))
-    return edges
-
-
-def test_block_diagram_and_vectorised_paths_agree_on_20_nodes():
-    edges = random_connected_graph(20, 10, seed=11)
-    net = consensus_network(edges, gain=2.0,
-                            delays=("uniform", 0.2, 0.8, 12))
-    assert len(np.unique(net.link_delays)) == net.nlinks == 58
-    a, b = net.block_diagram(), net.vectorised()
-    assert a.nstates == b.nstates == 20 and a.state_labels == b.state_labels
-    assert np.array_equal(np.sort(a.delays), np.sort(b.delays))
-    x0 = np.random.default_rng(13).uniform(-5, 5, 20)
-    T = np.linspace(0, 6, 31)
-    # the same steps: the same model up to round-off
-    ra = wc.simulate(a, T, initial_state=x0, fixed_step=0.02)
-    rb = wc.simulate(b, T, initial_state=x0, fixed_step=0.02)
-    assert ra.output_labels == rb.output_labels
-    assert np.max(np.abs(ra.outputs - rb.outputs)) < 1e-12
-    # adaptive steps: round-off-level differences in the error estimates
-    # change the step sequences, so the paths differ by the integration
-    # error (a few 1e-9 here: 58 distinct delays, breakpoints kept to 2
-    # levels)
-    ra = wc.simulate(a, T, initial_state=x0, rtol=1e-11, atol=1e-13)
-    rb = wc.simulate(b, T, initial_state=x0, rtol=1e-11, atol=1e-13)
-    assert np.max(np.abs(ra.outputs - rb.outputs)) < 2e-8
-
-
-def test_paths_agree_with_leaders_and_matrix_gains():
-    edges = random_connected_graph(6, 3, seed=3)
-    rng = np.random.default_rng(8)
-    G = rng.standard_normal((2, 2))
-    net = Network(edges, gain_factor=G, m=2,
-                  delays=("uniform", 0.2, 0.8, 1),
-                  leaders=[Leader([1.0, 2.0], [0], delays=0.3),
-                           Leader(lambda t: [np.sin(t), np.cos(t)], {4: 0.5},
-                                  delays=0.0, name="x00")])
-    x0 = rng.uniform(-1, 2, 12)
-    T = np.linspace(0, 3, 16)
-    ra = net.simulate(T, x0, path="block", fixed_step=0.05)
-    rb = net.simulate(T, x0, path="vectorised", fixed_step=0.05)
-    assert np.max(np.abs(ra.outputs - rb.outputs)) < 1e-12
-
-
+# -- build path choice, random delays, state forms ---------------------------
 def test_auto_path_threshold():
     small = consensus_network(chain_graph(BLOCK_DIAGRAM_MAX_NODES),
                               delays=0.1)
@@ -264,97 +217,6 @@ def test_auto_path_threshold():
     assert isinstance(small.system().core, ct.InterconnectedSystem)
     assert not isinstance(big.system().core, ct.InterconnectedSystem)
     assert small.system() is small.block_diagram()      # cached
-
-
-def cubic_node(name="cubic"):
-    return ct.nlsys(lambda t, x, u, p: -p["a"] * x ** 3 + u,
-                    lambda t, x, u, p: x, states=["q"], inputs=["u"],
-                    outputs=["q"], params={"a": 0.5}, name=name)
-
-
-def scalar_only_node():
-    return ct.nlsys(lambda t, x, u, p: [-float(x[0]) ** 3 * 0.5
-                                        + float(u[0])],
-                    lambda t, x, u, p: [float(x[0])], states=["q"],
-                    inputs=["u"], outputs=["q"])
-
-
-def test_nonlinear_node_model_broadcasts_or_loops_with_same_result():
-    edges = chain_graph(7)
-    T = np.linspace(0, 5, 26)
-    x0 = np.linspace(-2, 2, 7)
-    kw = dict(gain=1.0, delays=("uniform", 0.2, 0.6, 0))
-    n_vec = Network(edges, cubic_node(), **kw)
-    n_loop = Network(edges, cubic_node(), vectorised=False, **kw)
-    n_scal = Network(edges, scalar_only_node(), **kw)
-    r = [n.simulate(T, x0, path=p, **TIGHT) for n, p in
-         [(n_vec, "vectorised"), (n_loop, "vectorised"),
-          (n_scal, "vectorised"), (n_vec, "block")]]
-    assert n_vec._cache["vec_info"]["groups"][0].kind == "vec"
-    assert n_loop._cache["vec_info"]["groups"][0].kind == "loop"
-    assert n_scal._cache["vec_info"]["groups"][0].kind == "loop"
-    for ri in r[1:]:
-        assert np.max(np.abs(ri.outputs - r[0].outputs)) < 1e-9
-    assert r[0].output_labels[0] == "q1"
-    with pytest.raises(ValueError, match="do not broadcast"):
-        Network(edges, scalar_only_node(), vectorised=True, **kw).vectorised()
-
-
-def test_per_node_models_with_same_param_names_keep_their_params():
-    a_vals = {1: 0.2, 2: 1.0, 3: 3.0}
-    models = {i: ct.nlsys(lambda t, x, u, p: -p["a"] * x + u, None,
-                          states=1, inputs=1, outputs=1,
-                          params={"a": a_vals[i]}, name=f"m{i}")
-              for i in (1, 2, 3)}
-    net = Network(chain_graph(3), models, gain=0.0, delays=0.5)
-    x0 = np.ones(3)
-    T = np.linspace(0, 2, 11)
-    for path in ("block", "vectorised"):
-        r = net.simulate(T, x0, path=path, **TIGHT)
-        for k, i in enumerate((1, 2, 3)):
-            np.testing.assert_allclose(r.outputs[k], np.exp(-a_vals[i] * T),
-                                       rtol=1e-8)
-
-
-def test_per_node_gain_variant_reaches_agreement():
-    # remark after Theorem 3: K_i = G G^T / k_i, K_ij != K_ji
-    net = consensus_network(chain_graph(5), gain=3.0, delays=0.3,
-                            scale={1: 1.0, 2: 2.0, 3: 0.5, 4: 4.0, 5: 1.5})
-    assert not np.allclose(net.link_gains[0], net.link_gains[1])
-    assert net.check_structure().holds
-    r = net.simulate(np.linspace(0, 150, 76), np.arange(5.0),
-                     path="vectorised")
-    e = agreement_error(r)[0]
-    assert e[-1] < 1e-7 * e[0]
-
-
-def test_networkx_graph_and_digraph_inputs():
-    g = nx.path_graph([1, 2, 3])
-    net = consensus_network(g, delays={(1, 2): 0.1, (2, 1): 0.2,
-                                       (2, 3): 0.3, (3, 2): 0.4})
-    assert [(lk.src, lk.dst, lk.delay) for lk in net.links] == [
-        (1, 2, 0.1), (2, 1, 0.2), (2, 3, 0.3), (3, 2, 0.4)]
-    assert "1 -> 2" in repr(net.links[0])
-    d = nx.DiGraph([("a", "b"), ("b", "c"), ("c", "a")])
-    net = consensus_network(d)
-    assert net.directed and net.nlinks == 3 and net.nodes == ["a", "b", "c"]
-    assert net.output_labels == ["xa", "xb", "xc"]
-
-
-def test_graph_helpers():
-    assert chain_graph(3).tolist() == [[1, 2], [2, 3]]
-    assert ring_graph(3).tolist() == [[1, 2], [2, 3], [3, 1]]
-    e = lattice_graph(2, 3)
-    assert len(e) == 7 and e.min() == 1 and e.max() == 6
-    assert len(lattice_graph(3, 3, periodic=True)) == 18
-    g = nx.grid_2d_graph(2, 3)
-    assert len(e) == g.number_of_edges()
-    with pytest.raises(ValueError, match="n >= 3"):
-        ring_graph(2)
-    with pytest.raises(ValueError, match="positive integer"):
-        chain_graph(0)
-    with pytest.raises(ValueError, match="rows, cols >= 3"):
-        lattice_graph(2, 3, periodic=True)
 
 
 def test_random_delays_helper():
@@ -463,90 +325,7 @@ def test_theorem5_random_graphs_random_integer_delays_agree(case):
     assert min(x0) - 1e-9 <= r.outputs[0, -1] <= max(x0) + 1e-9
 
 
-# -- error paths -----------------------------------------------------------------
-@pytest.mark.parametrize("kw,exc,match", [
-    (dict(delays=-0.1), ValueError, "1 -> 2.*>= 0"),
-    (dict(delays=np.nan), ValueError, "finite"),
-    (dict(delays={(1, 2): 0.1}), ValueError, "no delay for"),
-    (dict(delays={(1, 9): 0.1}), ValueError, "node 9"),
-    (dict(delays={(1, 3): 0.1}), ValueError, "no link 1 -> 3"),
-    (dict(delays=[0.1, 0.2]), ValueError, "one per link"),
-    (dict(delays=("normal", 0.5, 0.1)), ValueError, "uniform"),
-    (dict(delays=("uniform", 0.5, 0.1, 0)), ValueError, "low <= high"),
-    (dict(delays="abc"), TypeError, "must be a number"),
-    (dict(gain=np.ones((2, 3))), ValueError, r"\(1, 1\) matrix"),
-    (dict(gain={(1, 2): 1.0}), ValueError, "no value for links"),
-    (dict(gain=np.inf), ValueError, "finite"),
-    (dict(gain="average"), ValueError, "scale='average'"),
-    (dict(gain=[1.0, 2.0, 3.0, 4.0], symmetric=True), ValueError,
-     "differs from the reverse"),
-    (dict(gain=-1.0, symmetric=True), ValueError,
-     "not symmetric positive definite"),
-    (dict(gain=2.0, gain_factor=1.0), ValueError, "not both"),
-    (dict(scale="degree"), ValueError, "average"),
-    (dict(scale={1: 1.0}), ValueError, "no k_i"),
-    (dict(scale=[1.0, 0.0, 1.0]), ValueError, "> 0"),
-    (dict(dt=-1), ValueError, "dt must be"),
-    (dict(leader=Leader(1.0, [7])), ValueError, "follower 7"),
-    (dict(leader=Leader(1.0, [1, 1])), ValueError, "twice"),
-    (dict(leader=Leader([1.0, 2.0], [1])), ValueError, "m = 1"),
-    (dict(leader=Leader(lambda t: [1.0, 2.0], [1])), ValueError,
-     "returned 2"),
-    (dict(leader=Leader("x", [1])), TypeError, "signal must be"),
-    (dict(leader=Leader(1.0, [1], delays={2: 0.1})), ValueError,
-     "not a follower"),
-    (dict(leader=Leader(1.0, [1], initial_state=[0.0])), ValueError,
-     "only for leader systems"),
-    (dict(leader=Leader(ct.ss(-1, 1, 1, 0), [1])), ValueError,
-     "no inputs"),
-    (dict(leaders=[1.0]), TypeError, "Leader"),
-    (dict(vectorised="yes"), TypeError, "vectorised"),
-    (dict(directed=True, graph=nx.path_graph(3)), ValueError,
-     "contradicts"),
-])
-def test_network_rejects_bad_arguments(kw, exc, match):
-    graph = kw.pop("graph", chain_graph(3))
-    leader = kw.pop("leader", None)
-    if leader is not None:
-        kw["leaders"] = leader
-    with pytest.raises(exc, match=match):
-        Network(graph, **kw)
-
-
-def test_network_rejects_bad_graphs_and_models():
-    with pytest.raises(ValueError, match="self-loop"):
-        Network([(1, 1)])
-    with pytest.raises(ValueError, match="given twice"):
-        Network([(1, 2), (2, 1)])
-    with pytest.raises(ValueError, match="not a .j, i. pair"):
-        Network([(1, 2, 3)])
-    with pytest.raises(TypeError, match="graph must be"):
-        Network(5)
-    with pytest.raises(ValueError, match="shape"):
-        Network(np.zeros((3, 3), int))
-    with pytest.raises(ValueError, match="no nodes"):
-        Network([])
-    with pytest.raises(ValueError, match="not in `nodes`"):
-        Network(chain_graph(3), nodes=[1, 2])
-    with pytest.raises(ValueError, match="feedthrough"):
-        Network(chain_graph(3), ct.ss(-1, 1, 1, 1))
-    with pytest.raises(ValueError, match="feedthrough"):
-        Network(chain_graph(3), ct.nlsys(lambda t, x, u, p: -x,
-                                         lambda t, x, u, p: x + u,
-                                         states=1, inputs=1, outputs=1))
-    with pytest.raises(TypeError, match="delay-free"):
-        Network(chain_graph(3), wc.DelaySystem(
-            ct.ss(-1, [[1, 1]], [[1], [1]], 0), [0.5]))
-    with pytest.raises(ValueError, match="m=2 but the node model has 1"):
-        Network(chain_graph(3), ct.ss(-1, 1, 1, 0), m=2)
-    with pytest.raises(ValueError, match="has no system for nodes"):
-        Network(chain_graph(3), {1: ct.ss(-1, 1, 1, 0)})
-    with pytest.raises(ValueError, match="dt="):
-        Network(chain_graph(3), ct.ss(1, 1, 1, 0, dt=1), dt=2)
-    with pytest.raises(ValueError, match="whole number"):
-        consensus_network(chain_graph(3), delays=0.5, dt=1)
-
-
+# -- error paths, repr -----------------------------------------------------------
 def test_simulate_and_system_reject_bad_arguments():
     net = consensus_network(chain_graph(3), delays=0.2)
     T = np.linspace(0, 1, 5)

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 import networkx as nx
 
-from wavecontrol.networks.network import (Network, Leader, consensus_network,
-                                 chain_graph, ring_graph, lattice_graph)
+from wavecontrol.networks.graphs import chain_graph, lattice_graph, ring_graph
+from wavecontrol.networks.network import Network, consensus_network
+from wavecontrol.networks.specs import Leader
 from wavecontrol.networks.structure import (
     StructureCheck, StructureReport, check_connected, check_bidirectional,
     check_symmetric_gains, check_rings, check_node_scaled_gains,

@@ -1,9 +1,11 @@
-"""Delayed networks: graphs and link specifications, `Network` with its
-two build paths (block diagram, vectorised core), structure checks,
-agreement measures and the network Lyapunov-Krasovskii function."""
+"""Delayed networks: graphs (`graphs`) and link and leader specifications
+(`specs`), node models (`nodes`), `Network` (`network`) with its two build
+paths (`diagram`: block diagram, `vectorised`: vectorised core), structure
+checks, agreement measures and the network Lyapunov-Krasovskii function."""
 
-from .network import (Leader, Link, Network, chain_graph, consensus_network,
-                      lattice_graph, random_delays, ring_graph)
+from .graphs import chain_graph, lattice_graph, ring_graph
+from .specs import Leader, Link
+from .network import Network, consensus_network, random_delays
 from .structure import (StructureCheck, StructureReport, check_bidirectional,
                         check_connected, check_discrete_weights,
                         check_leader_gains, check_leader_reachability,

@@ -1,0 +1,267 @@
+"""The vectorised build path of a `Network`: one `control.nlsys` core
+evaluating all nodes at once, with scipy.sparse coupling matrices acting on
+the stacked delayed channel values and node outputs, for networks of
+thousands of agents.  The per-stage functions (`updfcn`, `outfcn`) do no
+per-link or per-node Python work for a shared node model."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import control as ct
+
+from ..core.delaysys import (CHANNEL_IN, CHANNEL_OUT, DelaySystem,
+                             _channel_labels, set_labels)
+from .nodes import _NodeGroup
+
+__all__: list[str] = []
+
+
+def _vectorised_core(net):
+    """The `Network` `net` as one vectorised core (see `Network.vectorised`).
+
+    Returns ``(system, info)``, `info` a dict with the channel coupling
+    ``Kw``, the direct coupling ``Ky`` and the node ``groups``.
+    """
+    n, m = net.n, net.m
+    src, dst = net.link_src, net.link_dst
+    K = net.link_gains
+    T = net.link_delays
+    # state offsets
+    nxs = np.array([net._node_model(k).nstates for k in range(n)])
+    offs = np.concatenate([[0], np.cumsum(nxs)])
+    nxn = int(offs[-1])
+    groups = [_NodeGroup(mdl, nodes, m, net._vectorised_flag,
+                         f"node model '{mdl.name}'")
+              for mdl, nodes in net._groups_spec]
+    single = len(groups) == 1
+    if single:
+        g0 = groups[0]
+        nx1 = g0.nx
+        fast_identity = g0.kind == "ss" and g0.identity_out
+    sys_leaders = [ls for ls in net._leaders if ls.kind == "sys"]
+    fn_leaders = [ls for ls in net._leaders if ls.kind != "sys"]
+    lead_off, lo = [], nxn
+    for ls in sys_leaders:
+        lead_off.append(slice(lo, lo + ls.sys.nstates))
+        lo += ls.sys.nstates
+    ly_off = {id(ls): q * m for q, ls in enumerate(sys_leaders)}
+    nly = m * len(sys_leaders)
+
+    # -- channels: delayed links then delayed system-leader links --
+    cdx = np.arange(m)
+    dl = np.flatnonzero(T > 0)
+    ch_src = (src[dl][:, None] * m + cdx).reshape(-1)      # into y_flat
+    ch_delay = np.repeat(T[dl], m)
+    nch_links = ch_src.size
+    lch_src, lch_delay, lch_rows, lch_vals, lch_cols = [], [], [], [], []
+    # leader channel coupling entries
+    for ls in sys_leaders:
+        for f, i in enumerate(ls.followers):
+            if ls.delays[f] > 0:
+                base = nch_links + len(lch_src)
+                for c in range(m):
+                    lch_src.append(ly_off[id(ls)] + c)
+                    lch_delay.append(ls.delays[f])
+                for a in range(m):
+                    for c in range(m):
+                        lch_rows.append(i * m + a)
+                        lch_cols.append(base + c)
+                        lch_vals.append(ls.gains[f][a, c])
+    lch_src = np.array(lch_src, dtype=np.int64)
+    nch = nch_links + lch_src.size
+    delays_all = np.concatenate([ch_delay, np.asarray(lch_delay, float)])
+    if net._discrete:
+        delays_all = np.round(delays_all)
+    # Kw: (n m, nch)
+    a_i, c_i = np.meshgrid(cdx, cdx, indexing="ij")
+    a_i, c_i = a_i.ravel(), c_i.ravel()
+    rows = (dst[dl][:, None] * m + a_i).reshape(-1)
+    cols = (np.arange(dl.size)[:, None] * m + c_i).reshape(-1)
+    vals = K[dl][:, a_i, c_i].reshape(-1)
+    rows = np.concatenate([rows, np.asarray(lch_rows, np.int64)])
+    cols = np.concatenate([cols, np.asarray(lch_cols, np.int64)])
+    vals = np.concatenate([vals, np.asarray(lch_vals, float)])
+    Kw = sp.csr_matrix((vals, (rows, cols)), shape=(n * m, nch))
+    Kw.eliminate_zeros()
+    # Ky: direct (zero-delay) links and the -sum K self terms
+    zl = np.flatnonzero(T == 0)
+    r_d = (dst[zl][:, None] * m + a_i).reshape(-1)
+    c_d = (src[zl][:, None] * m + c_i).reshape(-1)
+    v_d = K[zl][:, a_i, c_i].reshape(-1)
+    r_s = (dst[:, None] * m + a_i).reshape(-1)
+    c_s = (dst[:, None] * m + c_i).reshape(-1)
+    v_s = -K[:, a_i, c_i].reshape(-1)
+    extra_r, extra_c, extra_v = [], [], []
+    Kly_r, Kly_c, Kly_v = [], [], []
+    for ls in net._leaders:
+        for f, i in enumerate(ls.followers):
+            G = ls.gains[f]
+            extra_r.append(i * m + a_i)
+            extra_c.append(i * m + c_i)
+            extra_v.append(-G[a_i, c_i])
+            if ls.kind == "sys" and ls.delays[f] == 0:
+                Kly_r.append(i * m + a_i)
+                Kly_c.append(ly_off[id(ls)] + c_i)
+                Kly_v.append(G[a_i, c_i])
+    cat = (lambda parts, dt_: np.concatenate(parts) if parts else
+           np.empty(0, dt_))
+    Ky = sp.csr_matrix(
+        (np.concatenate([v_d, v_s, cat(extra_v, float)]),
+         (np.concatenate([r_d, r_s, cat(extra_r, np.int64)]),
+          np.concatenate([c_d, c_s, cat(extra_c, np.int64)]))),
+        shape=(n * m, n * m))
+    Ky.sum_duplicates()
+    Ky.eliminate_zeros()
+    Kly = sp.csr_matrix((cat(Kly_v, float), (cat(Kly_r, np.int64),
+                                             cat(Kly_c, np.int64))),
+                        shape=(n * m, nly)) if Kly_v else None
+    # function / constant leaders: Kl (n m, m * ndistinct)
+    fl = []
+    tscale = 1.0 if net.dt in (None, True) else float(net.dt)
+    for ls in fn_leaders:
+        uniq = np.unique(ls.delays)
+        r_, c_, v_ = [], [], []
+        for f, i in enumerate(ls.followers):
+            u = int(np.searchsorted(uniq, ls.delays[f]))
+            r_.append(i * m + a_i)
+            c_.append(u * m + c_i)
+            v_.append(ls.gains[f][a_i, c_i])
+        Kl = sp.csr_matrix((np.concatenate(v_), (np.concatenate(r_),
+                                                 np.concatenate(c_))),
+                           shape=(n * m, m * uniq.size))
+        const = ls.kind == "const"
+        cval = Kl @ np.tile(ls.fn(0.0), uniq.size) if const else None
+        fl.append((ls.fn, uniq * tscale, Kl, const, cval))
+    const_sum = sum((c[4] for c in fl if c[3]), np.zeros(n * m))
+    fl_var = [c for c in fl if not c[3]]
+    # leader systems
+    lsys = [(ls.sys, sl) for ls, sl in zip(sys_leaders, lead_off)]
+    has_const = bool(fl) and np.any(const_sum != 0)
+    gather = None if single else [
+        (g, (offs[g.nodes][None, :] + np.arange(g.nx)[:, None]))
+        for g in groups]
+
+    def node_outputs(t, x):
+        """y_flat (n m,) node-major."""
+        if single:
+            if fast_identity:
+                return x[:nxn] if nx1 == m else \
+                    x[:nxn].reshape(n, nx1)[:, :m].reshape(-1)
+            X = x[:nxn].reshape(n, nx1).T
+            return g0.output(t, X).T.reshape(-1)
+        Y = np.empty((m, n))
+        for g, idx in gather:
+            Y[:, g.nodes] = g.output(t, x[idx])
+        return Y.T.reshape(-1)
+
+    def leader_outputs(t, x):
+        if not lsys:
+            return np.empty(0)
+        return np.concatenate([s_._out(t, x[sl], np.empty(0))
+                               for s_, sl in lsys])
+
+    # Ky is often diagonal (the -sum K self terms, no zero-delay links):
+    # then a product with its diagonal
+    Ky_diag = Ky.diagonal() if Ky.nnz == np.count_nonzero(
+        Ky.diagonal()) else None
+
+    def coupling(t, x, w, yf, yl):
+        if nch:
+            uc = Kw @ w
+            if Ky_diag is not None:
+                uc += Ky_diag * yf
+            else:
+                uc += Ky @ yf
+        else:
+            uc = Ky @ yf
+        if Kly is not None:
+            uc += Kly @ yl
+        if has_const:
+            uc += const_sum
+        for fn, shifts, Kl, _, _ in fl_var:
+            uc += Kl @ np.concatenate([fn(t - s) for s in shifts])
+        return uc
+
+    def updfcn(t, x, u, params):
+        yf = node_outputs(t, x)
+        yl = leader_outputs(t, x)
+        uc = coupling(t, x, u, yf, yl)
+        if single:
+            if g0.kind == "ss" and fast_identity and nx1 == m:
+                A, B = g0.A, g0.B
+                if m == 1:
+                    a, b = A[0, 0], B[0, 0]
+                    xd = uc if b == 1.0 else b * uc
+                    if a != 0.0:
+                        xd = xd + a * x[:nxn]
+                else:
+                    X = x[:nxn].reshape(n, m)
+                    xd = (X @ A.T + uc.reshape(n, m) @ B.T).reshape(-1)
+            else:
+                X = x[:nxn].reshape(n, nx1).T
+                U = uc.reshape(n, m).T
+                xd = g0.update(t, X, U).T.reshape(-1)
+        else:
+            xd = np.empty(nxn)
+            U = uc.reshape(n, m).T
+            for g, idx in gather:
+                xd[idx] = g.update(t, x[idx], U[:, g.nodes])
+        if lsys:
+            parts = [xd] + [s_._rhs(t, x[sl], np.empty(0))
+                            for s_, sl in lsys]
+            xd = np.concatenate(parts)
+        return xd
+
+    def outfcn(t, x, u, params):
+        yf = node_outputs(t, x)
+        if lch_src.size:
+            yl = leader_outputs(t, x)
+            return np.concatenate([yf, yf[ch_src], yl[lch_src]])
+        return np.concatenate([yf, yf[ch_src]])
+
+    kw = {} if net.dt is None else {"dt": net.dt}
+    # (counts of 0, then the names in one pass: python-control would
+    # make up default names for every signal first)
+    core = ct.nlsys(updfcn, outfcn, states=0, inputs=0, outputs=0,
+                    name=net.name, **kw)
+    set_labels(core, _channel_labels(CHANNEL_IN, nch),
+               net.output_labels + _channel_labels(CHANNEL_OUT, nch),
+               net.state_labels)
+    # channels leaving the same node output carry one signal: one
+    # history row per sender (memory / fan-out)
+    key = np.concatenate([ch_src, n * m + lch_src]).astype(np.int64)
+    _, first, inv = np.unique(key, return_index=True,
+                              return_inverse=True)
+    # identity node outputs: the entries are states, z = E x, and the
+    # channel pieces come straight from the states' dense output
+    emap = None
+    if single and fast_identity and nx1 == m and lch_src.size == 0 \
+            and nch and not net._discrete:
+        emap = sp.csr_matrix((np.ones(nch), (np.arange(nch), ch_src)),
+                             shape=(nch, lo))
+    # and with no zero-delay links and no leader systems the nodes
+    # interact only through the delay lines: each node is a block that
+    # may take its own sub-steps at kinks.  LTI nodes are time-invariant,
+    # and so are the followers of constant leaders (a constant input);
+    # the followers of leaders that are functions of time are not (they
+    # step over their kinks)
+    blocks = None
+    if emap is not None and zl.size == 0 and all(
+            ls.kind in ("const", "func") for ls in net._leaders):
+        blocks = (np.repeat(np.arange(n), nx1), np.repeat(dst[dl], m))
+        timed = [np.asarray(ls.followers, dtype=np.int64)
+                 for ls in net._leaders if ls.kind == "func"]
+        if timed:
+            blocks += (np.unique(np.concatenate(timed)),)
+    # identity node outputs: the outputs are states too
+    ymap = None
+    if single and fast_identity:
+        cols = (np.arange(n)[:, None] * nx1 + np.arange(m)).reshape(-1)
+        ymap = sp.csr_matrix((np.ones(n * m), (np.arange(n * m), cols)),
+                             shape=(n * m, lo))
+    sys = DelaySystem(core, delays_all,
+                      shared_entries=first[inv.reshape(-1)],
+                      entry_map=emap, state_output_map=ymap,
+                      state_blocks=blocks)
+    return sys, dict(Kw=Kw, Ky=Ky, groups=groups)
