@@ -9,8 +9,8 @@ import control as ct
 
 from wavecontrol.linear.system import LinearDelaySystem, delayss
 from wavecontrol.linear.spectrum import (characteristic_roots,
-                                         spectral_abscissa, is_stable,
-                                         CharacteristicRoots)
+                                         spectral_abscissa, is_stable)
+from wavecontrol.linear.roots_result import CharacteristicRoots
 from wavecontrol.linear.margin import delay_margin
 from dde_models import scalar, chain_adjacency, paper_consensus, lambert_roots
 

@@ -4,8 +4,14 @@ Modules, bottom up (each imports only modules above it in this list):
 
 - ``lft``: the private LFT form shared by every analysis, the way into it
   from any system (`_lft_data`) and the linearisation kernel;
-- ``discretization``: bounds on the characteristic roots and the Chebyshev
-  discretisation of the generator (internals of ``spectrum``);
+- ``root_bounds``: bounds on the characteristic roots (the root boxes of a
+  half plane, the strong spectral abscissa of a neutral system);
+- ``discretization``: the Chebyshev discretisation of the generator and the
+  eigenvalues that resolve a half plane (internals of ``spectrum``);
+- ``newton``: the characteristic matrix and the Newton refinement of its
+  roots;
+- ``roots_result``: `CharacteristicRoots`, the result of a root search
+  with its stability verdicts;
 - ``spectrum``: characteristic roots and stability (`characteristic_roots`,
   `spectral_abscissa`, `is_stable`);
 - ``margin``: the delay margin (`delay_margin`);
@@ -20,8 +26,8 @@ from .system import LinearDelaySystem, delayss
 from .linearize import find_operating_point, linearize
 from .frequency import (AllMargins, allmargin, frequency_response,
                         stability_margins)
-from .spectrum import (CharacteristicRoots, characteristic_roots, is_stable,
-                       spectral_abscissa)
+from .roots_result import CharacteristicRoots
+from .spectrum import characteristic_roots, is_stable, spectral_abscissa
 from .margin import DelayMargin, delay_margin
 from .chart import StabilityChart, stability_chart
 from .pade import pade, thiran

@@ -3,7 +3,7 @@ delays, the others held (`stability_chart`, `StabilityChart`).
 
 Each grid point is decided by the characteristic roots of `spectrum`
 (structural roots ignored; the strong spectral abscissa of
-`discretization` first for neutral systems).
+`root_bounds` first for neutral systems).
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .lft import _lft_data, _check_kwargs, _check_delays
+from .root_bounds import _strong_abscissa
 from .spectrum import (_DENSE_MAX, _roots_continuous, _roots_discrete,
                        _structural)
-from .discretization import _strong_abscissa
 
 __all__ = ["stability_chart", "StabilityChart"]
 

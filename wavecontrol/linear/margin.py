@@ -7,8 +7,8 @@ P22(j omega)) = 0`` with P22 the channel loop of the core.  One distinct
 delay: the eigenvalues of P22(j omega) on the unit circle give every
 crossing exactly.  Several delays: a delay-independent certificate first,
 else a winding-number search on an (omega, s) grid, each crossing polished
-by Newton.  The bounds on the roots come from `discretization`, the
-characteristic matrix from `spectrum`.
+by Newton.  The bounds on the roots come from `root_bounds`, the
+characteristic matrix from `newton`.
 """
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ from typing import Optional
 import numpy as np
 
 from .lft import _check_kwargs
-from .spectrum import _CharFun, _prepare, _structural
-from .discretization import _box, _neutral_bound, _strong_abscissa
+from .root_bounds import _box, _neutral_bound, _strong_abscissa
+from .newton import _CharFun
+from .spectrum import _prepare, _structural
 
 __all__ = ["delay_margin", "DelayMargin"]
 
