@@ -24,3 +24,82 @@ def fails_for_negative(a, tau):
 
 def mean_of(delays):
     return float(np.mean(delays))
+
+
+# -- points that go wrong in the worker process (sweep's failure handling)
+
+import os                 # noqa: E402
+import signal             # noqa: E402
+import threading          # noqa: E402
+import time               # noqa: E402
+
+
+def _cannot_rebuild():
+    raise RuntimeError("cannot rebuild")
+
+
+class BadOnLoad:
+    """Pickles fine, fails to unpickle."""
+
+    def __reduce__(self):
+        return _cannot_rebuild, ()
+
+
+def misbehave(x):
+    """10 x, except: 2 exits its process (code 3), 4 segfaults it, 5 returns
+    an unpicklable lock, 6 a result that cannot be unpickled, 8 sleeps 30 s."""
+    if x == 2:
+        os._exit(3)
+    if x == 4:
+        import ctypes
+        import faulthandler
+        faulthandler.disable()        # (pytest's: no traceback on stderr)
+        ctypes.string_at(0)
+    if x == 5:
+        return threading.Lock()
+    if x == 6:
+        return BadOnLoad()
+    if x == 8:
+        time.sleep(30)
+    return 10 * x
+
+
+def sleepy(x, pidfile):
+    """10 x; x == 1 writes its process id to `pidfile` and sleeps 30 s."""
+    if x == 1:
+        with open(pidfile, "w") as fh:
+            fh.write(str(os.getpid()))
+        time.sleep(30)
+    return 10 * x
+
+
+def interrupt_parent(x, at, parent=0, wait=0.0, release=""):
+    """10 x; x == at waits `wait` s, sends Ctrl-C (SIGINT) to `parent`
+    (default: the parent process) and hangs for 30 s, or until the file
+    `release` exists."""
+    if x == at:
+        time.sleep(wait)
+        os.kill(parent or os.getppid(), signal.SIGINT)
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 30 and not (
+                release and os.path.exists(release)):
+            time.sleep(0.05)
+    return 10 * x
+
+
+def keyboard_interrupt_at(x, at):
+    """10 x; x == at raises KeyboardInterrupt (Ctrl-C in this process)."""
+    if x == at:
+        raise KeyboardInterrupt
+    return 10 * x
+
+
+def dies_at_start(conn, payload):
+    """Stands in for the sweep's worker body: exits before it is ready."""
+    os._exit(7)
+
+
+def nap(x, s):
+    """10 x, after sleeping `s` seconds."""
+    time.sleep(s)
+    return 10 * x

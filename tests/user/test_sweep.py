@@ -1,13 +1,22 @@
 """sweep(): grids, random points, backends, failures, reproducibility."""
 
+import multiprocessing as mp
+import os
+import signal
+import sys
+import threading
+import time
+
 import cloudpickle
 import numpy as np
 import pandas as pd
 import pytest
 
 import wavecontrol as wc
-from wavecontrol.sweep import grid, random_points
+from wavecontrol.sweep import CANCELLED, SweepInterrupted, grid, random_points
 import sweep_funcs
+
+SWEEP = sys.modules["wavecontrol.sweep"]    # (wc.sweep is the function)
 
 cloudpickle.register_pickle_by_value(sweep_funcs)
 
@@ -115,3 +124,259 @@ def test_chain_monte_carlo_same_on_local_and_dask_and_reproducible():
     # Theorem 3: every draw agrees; the value depends on the delays
     assert (a.spread < 1e-2).all()
     assert a.value.std() > 1e-3
+
+
+# -- points that fail in their worker, timeouts, Ctrl-C -----------------------
+
+#: exit codes and signals as on POSIX
+posix = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+
+
+def _our_workers():
+    return [p for p in mp.active_children()
+            if p.name == "wavecontrol-sweep-worker"]
+
+
+@posix
+def test_dead_worker_and_unpicklable_result_fail_their_point_only():
+    xs = list(range(8))
+    df = wc.sweep(sweep_funcs.misbehave, {"x": xs}, n_workers=2)
+    assert df.x.tolist() == xs
+    good = [0, 1, 3, 7]
+    assert df.value[good].tolist() == [sweep_funcs.misbehave(x) for x in good]
+    assert df.error[good].isna().all()
+    assert df.error[2] == "worker died (exit code 3)"
+    assert df.error[4] == "worker died (exit code -11: killed by SIGSEGV)"
+    assert df.error[5].startswith("result could not be pickled: TypeError: ")
+    assert "lock" in df.error[5]
+    assert df.error[6] == ("result could not be unpickled: RuntimeError: "
+                           "cannot rebuild")
+    assert df.value[[2, 4, 5, 6]].isna().all()
+    assert not _our_workers()
+
+
+def test_timeout_fails_the_point_kills_its_worker_and_goes_on(tmp_path):
+    pidfile = tmp_path / "pid"
+    t0 = time.perf_counter()
+    df = wc.sweep(sweep_funcs.sleepy, {"x": [0, 1, 2, 3, 4, 5],
+                                       "pidfile": [str(pidfile)]},
+                  n_workers=2, timeout=0.5)
+    elapsed = time.perf_counter() - t0
+    assert 0.5 <= elapsed < 0.5 + 2.0      # not the point's 30 s
+    assert df.error[1] == "timed out after 0.5 s" and np.isnan(df.value[1])
+    others = [0, 2, 3, 4, 5]
+    assert df.value[others].tolist() == [sweep_funcs.sleepy(x, str(pidfile))
+                                         for x in others]
+    assert df.error[others].isna().all()
+    with pytest.raises(ProcessLookupError):    # killed and reaped
+        os.kill(int(pidfile.read_text()), 0)
+    assert not _our_workers()
+
+
+def test_no_point_waits_behind_a_long_one_while_a_worker_is_idle():
+    pts = [{"x": 0, "s": 0.5}, {"x": 1, "s": 0.5}, {"x": 2, "s": 0.0},
+           {"x": 3, "s": 0.0}]
+    t0 = time.perf_counter()
+    df = wc.sweep(sweep_funcs.nap, pts, n_workers=2)
+    assert time.perf_counter() - t0 < 0.9        # the long ones side by side
+    assert df.value.tolist() == [0, 10, 20, 30]
+
+
+@posix
+def test_ctrl_c_stops_at_once_and_returns_the_points_done(monkeypatch):
+    # one worker, sent one point at a time: points 0 and 1 are done when
+    # point 2 sends SIGINT to this process (as Ctrl-C would) and then hangs
+    monkeypatch.setattr(SWEEP, "_AHEAD_BELOW", 0.0)
+    t0 = time.perf_counter()
+    with pytest.warns(SweepInterrupted, match="2 of 6 points done"):
+        df = wc.sweep(sweep_funcs.interrupt_parent,
+                      {"x": list(range(6)), "at": [2]}, n_workers=1)
+    assert time.perf_counter() - t0 < 3.0      # the hung point is killed
+    assert df.x.tolist() == list(range(6))
+    assert df.value[:2].tolist() == [sweep_funcs.interrupt_parent(x, 2)
+                                     for x in (0, 1)]
+    assert df.error[:2].isna().all()
+    assert (df.error[2:] == CANCELLED).all() and df.value[2:].isna().all()
+    assert not _our_workers()
+
+
+@posix
+def test_ctrl_c_seen_when_the_system_hands_it_to_another_thread():
+    # (as in a notebook kernel, which has several threads): the sweep's main
+    # thread, waiting for the workers, must still see it at once
+    def ctrl_c_here():
+        time.sleep(0.3)
+        signal.pthread_kill(threading.get_ident(), signal.SIGINT)
+
+    th = threading.Thread(target=ctrl_c_here)
+    t0 = time.perf_counter()
+    th.start()
+    with pytest.warns(SweepInterrupted, match="0 of 3 points done"):
+        df = wc.sweep(sweep_funcs.nap, {"x": [0, 1, 2], "s": [30.0]},
+                      n_workers=2)
+    th.join()
+    assert time.perf_counter() - t0 < 0.3 + 1.5
+    assert (df.error == CANCELLED).all()
+    assert not _our_workers()
+
+
+def test_ctrl_c_on_the_serial_backend_returns_the_points_done():
+    with pytest.warns(SweepInterrupted, match="3 of 5 points done"):
+        df = wc.sweep(sweep_funcs.keyboard_interrupt_at,
+                      {"x": list(range(5)), "at": [3]}, backend="serial")
+    assert df.value[:3].tolist() == [sweep_funcs.keyboard_interrupt_at(x, 3)
+                                     for x in range(3)]
+    assert (df.error[3:] == CANCELLED).all()
+
+
+def test_a_worker_that_cannot_start_fails_the_points_not_the_sweep(
+        monkeypatch):
+    monkeypatch.setattr(SWEEP, "_worker_main", sweep_funcs.dies_at_start)
+    t0 = time.perf_counter()
+    df = wc.sweep(sweep_funcs.fails_for_negative,
+                  {"a": [1.0, 2.0, 3.0, 4.0, 5.0], "tau": [1.0]}, n_workers=2)
+    assert time.perf_counter() - t0 < 2.0
+    assert (df.error == "worker process could not start: worker died "
+                        "(exit code 7)").all()
+    assert not _our_workers()
+
+
+def test_lambdas_and_local_functions_run_on_the_local_pool():
+    pts = {"a": [0.5, 1.0, 2.0], "tau": [0.1, 0.3]}
+    k = 3.0
+    lock = threading.Lock()         # not picklable: fork does not need it
+
+    def local(a, tau):
+        with lock:
+            return {"y": k * a * tau}
+
+    a = wc.sweep(lambda a, tau: a * tau, pts, n_workers=2)
+    b = wc.sweep(local, pts, n_workers=2)
+    np.testing.assert_array_equal(a.value, a.a * a.tau)
+    np.testing.assert_array_equal(b.y, 3.0 * b.a * b.tau)
+    assert a.error.isna().all() and b.error.isna().all()
+
+
+def _spawn(monkeypatch):
+    monkeypatch.setattr(SWEEP, "_mp_context", lambda: mp.get_context("spawn"))
+
+
+def test_unpicklable_function_or_points_refused_at_once_where_pickled(
+        monkeypatch):
+    lock = threading.Lock()
+    f = lambda a: (lock, a)[1]      # noqa: E731
+    _spawn(monkeypatch)             # workers that do not inherit by fork
+    t0 = time.perf_counter()
+    with pytest.raises(TypeError, match="function cannot be sent to the "
+                       "worker processes.*backend='serial'"):
+        wc.sweep(f, {"a": [1, 2]})
+    with pytest.raises(TypeError, match="parameter points cannot be sent"):
+        wc.sweep(lambda a: 1, {"a": [lock]})
+    assert time.perf_counter() - t0 < 1.0      # no worker was started
+    assert not _our_workers()
+    pytest.importorskip("dask.distributed")
+    with pytest.raises(TypeError, match="function cannot be sent to the "
+                       "dask workers"):
+        wc.sweep(f, {"a": [1, 2]}, backend="dask")
+
+
+@pytest.mark.slow
+def test_spawned_workers_run_a_lambda(monkeypatch):
+    _spawn(monkeypatch)
+    k = 3
+    df = wc.sweep(lambda a: a * k, {"a": [1, 2, 3]}, n_workers=1)
+    assert df.value.tolist() == [3, 6, 9] and df.error.isna().all()
+
+
+def test_timeout_and_worker_arguments_checked():
+    f = sweep_funcs.fails_for_negative
+    pts = {"a": [1.0], "tau": [1.0]}
+    for bad in ("1", True, [1.0]):
+        with pytest.raises(TypeError, match="timeout must be a number"):
+            wc.sweep(f, pts, timeout=bad)
+    for bad in (0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="timeout must be a positive, "
+                           "finite number.*None for no limit"):
+            wc.sweep(f, pts, timeout=bad)
+    with pytest.raises(ValueError, match="timeout needs a process backend"):
+        wc.sweep(f, pts, backend="serial", timeout=1.0)
+    with pytest.raises(ValueError, match="n_workers"):
+        wc.sweep(f, pts, n_workers=True)
+    # a numpy number is a number of seconds
+    df = wc.sweep(f, pts, n_workers=1, timeout=np.float64(5.0))
+    assert df.value.tolist() == [1.0]
+
+
+def _warm(client):
+    """Both workers up (after restarts) with wavecontrol imported, so that
+    timings are those of the points."""
+    client.wait_for_workers(2, timeout=60)
+    client.run(lambda: __import__("wavecontrol") and None)
+
+
+@pytest.fixture(scope="module")
+def dask_client():
+    """A local cluster like the one sweep starts (a point fails at its first
+    worker death), shared by the dask tests, with wavecontrol imported."""
+    dd = pytest.importorskip("dask.distributed")
+    import dask
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        cluster = dd.LocalCluster(n_workers=2, threads_per_worker=1,
+                                  processes=True, dashboard_address=None)
+    client = dd.Client(cluster)
+    _warm(client)
+    yield client
+    client.close()
+    cluster.close()
+
+
+@posix
+@pytest.mark.slow
+def test_dask_ctrl_c_returns_the_points_done(dask_client, tmp_path):
+    # point 2 sends Ctrl-C to this process after a second, time enough for
+    # the other worker to finish some of the other points, and hangs (on a
+    # cluster of the user's, cancelling does not stop it: the test releases
+    # it at the end)
+    release = tmp_path / "release"
+    t0 = time.perf_counter()
+    try:
+        with pytest.warns(SweepInterrupted, match="sweep interrupted"):
+            df = wc.sweep(sweep_funcs.interrupt_parent,
+                          {"x": list(range(6)), "at": [2],
+                           "parent": [os.getpid()], "wait": [1.0],
+                           "release": [str(release)]},
+                          backend="dask", scheduler=dask_client)
+        assert time.perf_counter() - t0 < 1.0 + 5.0   # not the point's 30 s
+    finally:
+        release.touch()
+    assert df.error[2] == CANCELLED
+    done = df.error.isna()
+    assert 1 <= done.sum() <= 5
+    assert df.value[done].tolist() == [sweep_funcs.interrupt_parent(x, 2)
+                                       for x in df.x[done]]
+    assert (df.error[~done] == CANCELLED).all()
+
+
+@posix
+@pytest.mark.slow
+def test_dask_timeout_death_and_unpicklable_results(dask_client):
+    t0 = time.perf_counter()
+    df = wc.sweep(sweep_funcs.misbehave, {"x": [0, 8, 1]}, backend="dask",
+                  scheduler=dask_client, timeout=0.5)
+    assert time.perf_counter() - t0 < 5.0      # not the point's 30 s
+    assert df.error[1] == "timed out after 0.5 s"
+    assert df.value[[0, 2]].tolist() == [sweep_funcs.misbehave(x)
+                                         for x in (0, 1)]
+    # a lambda, on a worker that dies at point 2
+    xs = [0, 1, 2, 3, 5, 6, 7]
+    df = wc.sweep(lambda x: sweep_funcs.misbehave(x), {"x": xs},
+                  backend="dask", scheduler=dask_client)
+    e = dict(zip(df.x, df.error))
+    # (a point queued on the worker that died is run again, and succeeds)
+    assert e[2].startswith("worker died (exit code")
+    assert e[5].startswith("result could not be pickled: TypeError: ")
+    assert e[6].startswith("result could not be unpickled: RuntimeError")
+    good = df.x.isin([0, 1, 3, 7])
+    assert df.error[good].isna().all()
+    assert df.value[good].tolist() == [sweep_funcs.misbehave(x)
+                                       for x in [0, 1, 3, 7]]
