@@ -25,6 +25,7 @@ from .linear import (AllMargins, CharacteristicRoots, DelayMargin,
                      find_operating_point, frequency_response, is_stable,
                      linearize, pade, spectral_abscissa, stability_chart,
                      stability_margins, thiran)
+from .linear import LaplaceTransferFunction, exp, ss, tf
 from .waves import (REFLECTING_FORMS, WAVE_FORMS, ChannelEnergy,
                     CoupledSystem, DifferentialLength, WaveChannel,
                     channel_energy, couple, differential_length,
@@ -44,7 +45,7 @@ from .contraction import (Certificate, Condition, ContractionResult,
                           TauConditionResult, certify, contraction_rate,
                           coupling_metric_condition, pd_coupling_gain,
                           tau_form_condition)
-from .sweep import grid, random_points, sweep
+from .sweep import SweepInterrupted, grid, random_points, sweep
 from . import testing
 
 __version__ = "0.1.0"
@@ -59,7 +60,7 @@ __all__ = [
     "frequency_response", "allmargin", "stability_margins", "AllMargins",
     "characteristic_roots", "spectral_abscissa", "is_stable", "delay_margin",
     "stability_chart", "CharacteristicRoots", "DelayMargin", "StabilityChart",
-    "pade", "thiran",
+    "pade", "thiran", "tf", "ss", "exp", "LaplaceTransferFunction",
     # domain
     "original_wave", "feedback_wave", "tau_wave", "negative_wave",
     "scattering_wave", "WAVE_FORMS", "REFLECTING_FORMS",
@@ -81,5 +82,5 @@ __all__ = [
     "Certificate", "Condition", "DiffusionPair", "certify",
     "LyapunovKrasovskii", "network_lyapunov",
     # user side
-    "sweep", "grid", "random_points", "testing",
+    "sweep", "grid", "random_points", "SweepInterrupted", "testing",
 ]

@@ -350,6 +350,11 @@ class DelaySystem(ct.InputOutputSystem):
         return self._from_parts(*_algebra.series(self, other))
 
     def __truediv__(self, other):
+        """``self / k`` for a number k, or ``self / G`` for a SISO
+        transfer function G (series with 1/G, which must be proper)."""
+        if isinstance(other, ct.TransferFunction) and \
+                other.ninputs == other.noutputs == 1:
+            return (1 / other) * self
         if not _algebra._is_scalar(other):
             return NotImplemented
         return self * (1 / other)

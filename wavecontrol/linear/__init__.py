@@ -19,6 +19,8 @@ Modules, bottom up (each imports only modules above it in this list):
 - ``frequency``: exact frequency response and loop margins;
 - ``system``: `LinearDelaySystem` and `delayss`;
 - ``linearize``: `linearize` and `find_operating_point`;
+- ``constructors``: MATLAB's ways of writing a delay (``s = tf('s')`` with
+  ``exp(-T*s)``; `tf` and `ss` with input, output and io delays);
 - ``pade``: Pade and Thiran approximations.
 """
 
@@ -31,11 +33,12 @@ from .spectrum import characteristic_roots, is_stable, spectral_abscissa
 from .margin import DelayMargin, delay_margin
 from .chart import StabilityChart, stability_chart
 from .pade import pade, thiran
+from .constructors import LaplaceTransferFunction, exp, ss, tf
 
 __all__ = [
     "LinearDelaySystem", "delayss", "linearize", "find_operating_point",
     "frequency_response", "allmargin", "stability_margins", "AllMargins",
     "characteristic_roots", "spectral_abscissa", "is_stable", "delay_margin",
     "stability_chart", "CharacteristicRoots", "DelayMargin", "StabilityChart",
-    "pade", "thiran",
+    "pade", "thiran", "tf", "ss", "exp", "LaplaceTransferFunction",
 ]
