@@ -64,3 +64,13 @@ def test_network_rejects_bad_graphs():
 def test_network_rejects_contradicting_direction(kw, exc, match):
     """An explicit `directed` must agree with a graph object."""
     network_rejects(kw, exc, match)
+
+
+def test_empty_and_unhashable_graphs_are_refused():
+    import numpy as np
+    import wavecontrol as wc
+    for g in ([], np.empty((0, 2), dtype=int)):
+        with pytest.raises(ValueError, match="the network has no nodes"):
+            wc.Network(g)
+    with pytest.raises(TypeError, match="labels must be hashable"):
+        wc.Network([([1], [2])])

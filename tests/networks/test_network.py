@@ -355,3 +355,23 @@ def test_repr_and_user_objects_untouched():
     assert isinstance(net.links[0], Link)
     with pytest.raises(ValueError):
         net.link_delays[0] = 1.0
+
+
+def test_wavecontrol_simulate_takes_a_network():
+    # the same result as Network.simulate, leaders' initial states included
+    import control as ct
+    net = consensus_network(chain_graph(4), delays=0.3)
+    t = np.linspace(0, 3, 31)
+    x0 = [1.0, -1.0, 0.5, 0.0]
+    a = net.simulate(t, x0)
+    b = wc.simulate(net, t, initial_state=x0)
+    np.testing.assert_array_equal(a.states, b.states)
+    np.testing.assert_array_equal(a.outputs, b.outputs)
+    lead = ct.nlsys(lambda t, x, u, p: -x, lambda t, x, u, p: x,
+                    states=1, inputs=0, outputs=1, name="L")
+    net2 = consensus_network(chain_graph(3), delays=0.2,
+                             leader=Leader(lead, [1], initial_state=2.0))
+    r2 = wc.simulate(net2, t)
+    np.testing.assert_array_equal(net2.simulate(t).states, r2.states)
+    # the leader's own initial state was used: x_L = 2 e^{-t}
+    np.testing.assert_allclose(r2.states[-1], 2 * np.exp(-t), rtol=1e-5)

@@ -118,6 +118,8 @@ def _parse_graph(graph, nodes, directed):
                 if labels_arr.dtype.kind not in "iu":
                     raise ValueError("nodes must be integers for an integer "
                                      "edge array")
+            if labels_arr.size == 0:
+                raise ValueError("the network has no nodes")
             order = np.argsort(labels_arr, kind="stable")
             srt = labels_arr[order]
             if np.any(np.diff(srt) == 0):
@@ -139,11 +141,20 @@ def _parse_graph(graph, nodes, directed):
             labels, seen = [], set()
             for e in edges:
                 for v in e:
+                    if not _hashable(v):
+                        raise TypeError(
+                            f"node label {v!r} in edge {tuple(e)!r} cannot "
+                            "be a label: labels must be hashable (numbers, "
+                            "strings, tuples)")
                     if v not in seen:
                         seen.add(v)
                         labels.append(v)
     if not labels:
         raise ValueError("the network has no nodes")
+    bad = next((v for v in labels if not _hashable(v)), None)
+    if bad is not None:
+        raise TypeError(f"node label {bad!r} cannot be a label: labels must "
+                        "be hashable (numbers, strings, tuples)")
     index = {}
     for k, v in enumerate(labels):
         if v in index:
@@ -223,3 +234,11 @@ def _parse_links(graph, nodes, directed):
                          "makes both directions); remove the duplicate")
     return _Links(labels, {v: k for k, v in enumerate(labels)}, src, dst,
                   directed, uniq, np.argsort(key, kind="stable"))
+
+
+def _hashable(v) -> bool:
+    try:
+        hash(v)
+    except TypeError:
+        return False
+    return True

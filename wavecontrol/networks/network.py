@@ -481,6 +481,17 @@ class Network:
         if "inputs" in kwargs:
             raise TypeError("Network.simulate takes no inputs: the network "
                             "has no external inputs; drive it with a Leader")
+        sys, initial_state, history = self.__delay_system__(
+            initial_state, history, path=path)
+        return _simulate(sys, timepts, 0, initial_state, history, **kwargs)
+
+    def __delay_system__(self, initial_state=None, history=None, *,
+                         path: str = "auto"):
+        """The network as `wavecontrol.simulate` takes it: ``(system,
+        initial_state, history)``, the states expanded as `simulate`
+        documents (dicts, node-only vectors, the leaders' initial states).
+        `wavecontrol.simulate(net, ...)` calls this, so its result is that
+        of ``net.simulate(...)``."""
         sys = self.system(path)
         if initial_state is not None:
             initial_state = self._full_state(initial_state, "initial_state")
@@ -491,7 +502,7 @@ class Network:
             if lead:
                 nxn = self.nstates - sum(v.size for v in lead)
                 initial_state = np.concatenate([np.zeros(nxn)] + lead)
-        return _simulate(sys, timepts, 0, initial_state, history, **kwargs)
+        return sys, initial_state, history
 
 
 # --------------------------------------------------------------------------

@@ -56,9 +56,12 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
 
     Parameters
     ----------
-    sys : DelaySystem or python-control system
+    sys : DelaySystem, python-control system or Network
         A plain python-control system (no delays) is simulated with the same
         integrator; its result agrees with `control.input_output_response`.
+        Any object with a method ``__delay_system__(initial_state,
+        history)`` returning ``(DelaySystem, initial_state, history)`` is
+        taken too: a `Network` (the result is that of `Network.simulate`).
     timepts : array_like
         Increasing times at which the response is returned; the
         integration runs from ``timepts[0]`` (t0) to ``timepts[-1]``.
@@ -168,6 +171,11 @@ def simulate(sys, timepts, inputs=0, initial_state=None, history=None,
     blocks of states (``state_blocks``).  `Network`'s vectorised path
     declares them where they hold.
     """
+    if not isinstance(sys, ct.InputOutputSystem) and \
+            hasattr(sys, "__delay_system__"):
+        # an object that gives its DelaySystem (e.g. a Network)
+        sys, initial_state, history = sys.__delay_system__(initial_state,
+                                                           history)
     if not isinstance(sys, DelaySystem):
         sys = DelaySystem(_as_iosystem(sys, "simulate"), [])
     if error_norm not in ("max", "rms"):
