@@ -191,7 +191,7 @@ def main():
     if a.case:
         one_case(a.case, a.n, a.rtol, a.error_norm, a.save, a.ref)
         return
-    from wavecontrol import kernels
+    from wavecontrol.sim import kernels
     print(f"# bench_network (error_norm={a.error_norm}): "
           f"{time.strftime('%Y-%m-%d %H:%M')}, "
           f"{platform.processor() or platform.machine()}, "
