@@ -164,3 +164,15 @@ def test_channel_value_argument_errors():
         find_operating_point(plain, [0.], [0.], channel_values=[0.])
     with pytest.raises(ValueError, match="without delay channels"):
         linearize(plain, [0.], [0.], weq=[0.])
+
+
+@pytest.mark.parametrize("xeq,exc,match", [
+    ([np.nan, 0.0], ValueError, "xeq must be finite"),
+    ([np.inf, 0.0], ValueError, "xeq must be finite"),
+    (["a", 0.0], TypeError, "xeq must be real numbers"),
+    ([1j, 0.0], TypeError, "xeq must be real"),
+])
+def test_bad_operating_points_are_named(xeq, exc, match):
+    sys = wc.delayss([[-1., 0], [0, -1]], delayterms=[(1.0, -np.eye(2))])
+    with pytest.raises(exc, match=match):
+        wc.linearize(sys, xeq)

@@ -29,6 +29,7 @@ import control as ct
 from control.nlsys import OperatingPoint
 from scipy.optimize import root
 
+from ..core.arrays import real_array
 from ..core.delaysys import check_delays, DelaySystem
 
 __all__: list = []
@@ -339,17 +340,15 @@ class _LFTSystem(DelaySystem):
 def _vector(v, n, what, func):
     if v is None:
         return np.zeros(n)
-    try:
-        arr = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{func}: {what} must be a real vector, "
-                        f"got {v!r}") from None
+    arr = real_array(v, f"{func}: {what}")
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     arr = arr.reshape(-1)
     if arr.size != n:
         raise ValueError(f"{func}: {what} has {arr.size} entries, the system "
                          f"has {n}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{func}: {what} must be finite; got {arr}")
     return arr
 
 
