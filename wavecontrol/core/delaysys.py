@@ -298,6 +298,34 @@ class DelaySystem(ct.InputOutputSystem):
                      f"'{self._core.name}'")
         return out + "\n" + "\n".join(lines)
 
+    def _repr_html_(self) -> str:
+        """HTML summary for notebooks: name, signals, states, channels
+        with their delays and the type of the core (escaped)."""
+        from html import escape
+
+        def names(labels, limit=8):
+            more = len(labels) - limit
+            return ", ".join(labels[:limit]) + (f", ... ({more} more)"
+                                                if more > 0 else "")
+        unit = "samples" if self.isdtime(strict=True) else "s"
+        dl = ", ".join(f"{d:g}" for d in self._delays[:6]) + (
+            ", ..." if self.nchannels > 6 else "")
+        rows = [("name", self.name), ("inputs", names(self.input_labels)),
+                ("outputs", names(self.output_labels)),
+                ("states", f"{self.nstates}" + (
+                    f" ({names(self.state_labels)})" if self.nstates else
+                    "")),
+                ("delay channels", f"{self.nchannels}" + (
+                    f" ({dl} {unit})" if self.nchannels else "")),
+                ("core", f"{type(self._core).__name__} '{self._core.name}'")]
+        body = "".join(
+            f"<tr><th style='text-align:left'>{escape(k)}</th><td style="
+            f"'text-align:left'>{escape(str(v)).replace('$', chr(92) + '$')}"
+            "</td></tr>" for k, v in rows)
+        return (f"<div><b>{type(self).__name__}</b> "
+                f"{escape(self.name).replace('$', chr(92) + '$')}"
+                f"<table>{body}</table></div>")
+
     def __call__(self, *args, **kwargs):
         # control.nlsys(sys) takes the system as its update function and
         # calls it as f(t, x, u, params)

@@ -21,6 +21,7 @@ import control as ct
 
 from .lft import _LFT, _lft_data, _check_kwargs
 from .spectrum import _abscissa_lft
+from . import display as _display
 
 __all__ = ["frequency_response", "allmargin", "stability_margins",
            "AllMargins"]
@@ -287,6 +288,40 @@ class AllMargins:
             f"{self.closed_loop_abscissa:.4g})\n"
             f"  searched omega in [{self.omega_limits[0]:.4g}, "
             f"{self.omega_limits[1]:.4g}] rad/s)")
+
+    def _columns(self):
+        unit = "samples" if self.dt else "s"
+        pairs = [("gain", self.gain_margins, self.gm_frequencies, "abs"),
+                 ("phase", self.phase_margins, self.pm_frequencies, "deg"),
+                 ("delay", self.delay_margins, self.dm_frequencies, unit)]
+        kind = [k for k, v, _, _ in pairs for _ in range(np.size(v))]
+        return (kind, np.concatenate([np.asarray(v, float).ravel()
+                                      for _, v, _, _ in pairs]),
+                np.concatenate([np.asarray(w, float).ravel()
+                                for _, _, w, _ in pairs]),
+                [u for _, v, _, u in pairs for _ in range(np.size(v))])
+
+    def to_pandas(self):
+        """The margins as a pandas DataFrame, one row per margin.
+
+        Columns ``kind`` ('gain', 'phase' or 'delay'), ``value`` (the
+        entry of `gain_margins`, `phase_margins` or `delay_margins`),
+        ``frequency`` (rad/s: the matching `gm_frequencies`,
+        `pm_frequencies` or `dm_frequencies` entry) and ``unit`` ('abs',
+        'deg', 's' or 'samples').  `stable` and the searched band are not
+        in the table (see the attributes)."""
+        return _display.dataframe(("kind", "value", "frequency", "unit"),
+                                  self._columns())
+
+    def _repr_html_(self):
+        rows = list(zip(*self._columns()))
+        return _display.html_table(
+            ("kind", "value", "frequency (rad/s)", "unit"), rows,
+            caption="AllMargins", notes=(
+                f"stable: {self.stable} (closed-loop abscissa "
+                f"{self.closed_loop_abscissa:.4g}); searched omega in "
+                f"[{self.omega_limits[0]:.4g}, {self.omega_limits[1]:.4g}]"
+                " rad/s",), limit=60)
 
     def plot(self, **kwargs):
         """Bode plot of the loop with the crossovers marked.

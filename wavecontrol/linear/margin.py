@@ -19,6 +19,7 @@ from typing import Optional
 
 import numpy as np
 
+from . import display as _display
 from .lft import _check_kwargs
 from .root_bounds import _box, _neutral_bound, _strong_abscissa
 from .newton import _CharFun
@@ -90,6 +91,37 @@ class DelayMargin:
                 + (f"; {self.n_structural} structural root(s) ignored"
                    if self.n_structural else "")
                 + f"\n  evidence: {self.evidence})")
+
+    _COLUMNS = ("channel", "delay", "critical_delay", "factor", "frequency")
+
+    def _columns(self):
+        d = np.asarray(self.delays, float).ravel()
+        return (np.arange(d.size), d,
+                np.asarray(self.critical_delays, float).ravel(),
+                np.full(d.size, float(self.factor)),
+                np.full(d.size, float(self.frequency)))
+
+    def to_pandas(self):
+        """The margin as a pandas DataFrame, one row per delay channel:
+        ``channel`` (index k), ``delay`` (nominal, `delays`),
+        ``critical_delay`` (`critical_delays`: the delay at which stability
+        is lost when all are scaled together), and the common ``factor``
+        and crossing ``frequency`` (rad/s) repeated on every row."""
+        return _display.dataframe(self._COLUMNS, self._columns())
+
+    def _repr_html_(self):
+        notes = [f"factor {self.factor:.10g}, frequency "
+                 f"{self.frequency:.10g} rad/s" + (
+                     f", critical delay {self.delay:.10g} s"
+                     if self.delay is not None and np.isfinite(self.factor)
+                     else "") + f"; searched scalings up to {self.bound:g};"
+                 f" {self.method}" + (
+                     f"; {self.n_structural} structural root(s) ignored"
+                     if self.n_structural else ""),
+                 f"evidence: {self.evidence}"]
+        return _display.html_table(self._COLUMNS[:3],
+                                   list(zip(*self._columns()[:3])),
+                                   caption="DelayMargin", notes=notes)
 
 
 def _p22(lft, omega):

@@ -15,6 +15,8 @@ from typing import Optional
 
 import numpy as np
 
+from . import display as _display
+
 __all__ = ["CharacteristicRoots"]
 
 _MARGIN_TOL = 1e-9     # default width of the 'marginal' band
@@ -236,6 +238,45 @@ class CharacteristicRoots:
                         f"apart from them: {self.stable_except_structural}"
                         if self.n_structural else ""))
         return "\n".join(lines)
+
+    _COLUMNS = ("real", "imag", "residual", "multiplicity", "structural")
+
+    def _columns(self):
+        r = np.asarray(self.roots, dtype=complex).ravel()
+        return (r.real.copy(), r.imag.copy(),
+                np.asarray(self.residuals, float).ravel(),
+                np.asarray(self.multiplicities).astype(int).ravel(),
+                np.asarray(self.structural, bool).ravel())
+
+    def to_pandas(self):
+        """The roots as a pandas DataFrame, one row per root (rightmost
+        first, as `roots`): columns ``real``, ``imag``, ``residual``,
+        ``multiplicity`` and ``structural``, the entries of `roots`,
+        `residuals`, `multiplicities` and `structural`.  The search region
+        and the verdict are not in the table (see the attributes)."""
+        return _display.dataframe(self._COLUMNS, self._columns())
+
+    def _repr_html_(self):
+        unit = "|z|" if self.dt else "Re"
+        lim = "" if not np.isfinite(self.imag_max) else \
+            f" and |Im| <= {self.imag_max:.4g}"
+        notes = [f"{self.roots.size} roots with {unit} >= "
+                 f"{self.real_min:.4g}{lim}; " + (
+                     "complete" if self.complete else "INCOMPLETE: roots "
+                     "of the requested region may be missing: "
+                     + (self.reason or "see method")) +
+                 f"; {self.method}, N={self.discretization}"]
+        if self.complete and self.reason:
+            notes.append("note: " + self.reason)
+        if self.strong_abscissa is not None:
+            notes.append("neutral: strong spectral abscissa of the "
+                         f"difference part {self.strong_abscissa:.6g}")
+        notes.append(f"spectral abscissa {self.spectral_abscissa:.6g}; "
+                     f"verdict: {self.verdict}; stable: {self.stable}")
+        return _display.html_table(
+            self._COLUMNS, list(zip(*self._columns())),
+            caption=f"CharacteristicRoots of {self.name or 'sys'}",
+            notes=notes)
 
     def plot(self, ax=None, **kwargs):
         """Plot the roots in the complex plane; returns the axes."""

@@ -28,6 +28,7 @@ from ..core.delaysys import DelaySystem
 from .lft import (_LFTSystem, _as_matrix, _check_delays, _check_kwargs,
                   _signal_names, _timebase)
 from .frequency import frequency_response
+from . import display as _display
 
 __all__ = ["LinearDelaySystem", "delayss"]
 
@@ -301,6 +302,22 @@ class LinearDelaySystem(_LFTSystem, linear_form=True):
 
     def __str__(self):
         return repr(self) + "\n" + str(self.core)
+
+    # ------------------------------------------------------------ notebook
+    def factored_form(self):
+        """The exact form ``diag(e^{-s T_out}) G(s) diag(e^{-s T_in})``
+        (G rational) where the system has it and it is recognised, else
+        None; see `wavecontrol.linear.display.factored_form`."""
+        return _display.factored_form(self)
+
+    def _repr_latex_(self):
+        """The transfer function with its e^{-Ts} factors where the system
+        has that form (exact, checked against ``sys(s)``), else the LFT
+        equations with a summary."""
+        return _display.latex(self)
+
+    def _repr_html_(self):
+        return _display.system_html(self)
 
 
 # ---------------------------------------------------------------------------
