@@ -326,6 +326,41 @@ class DelaySystem(ct.InputOutputSystem):
                 f"{escape(self.name).replace('$', chr(92) + '$')}"
                 f"<table>{body}</table></div>")
 
+    # python-control's frequency-domain plots take a system only when it is
+    # a StateSpace or TransferFunction; anything else they read as response
+    # data, through these attributes: say what to call instead
+    @property
+    def plot_phase(self):
+        """Not response data: refuses with the wavecontrol call to use."""
+        _refuse_plot("control.bode_plot", "bode_plot")
+
+    @property
+    def magnitude(self):
+        """Not response data: refuses with the wavecontrol call to use."""
+        _refuse_plot("control.nichols_plot / bode_plot", "nichols_plot")
+
+    @property
+    def response(self):
+        """Not response data: refuses with the wavecontrol call to use."""
+        _refuse_plot("control.nyquist_plot", "nyquist_plot",
+                     " (its encirclement count then assumes no open-loop "
+                     "roots on or right of the imaginary axis)")
+
+    def poles(self):
+        """A delayed system has infinitely many poles: refuses, naming
+        `wavecontrol.characteristic_roots` (python-control's default
+        frequency range then falls back to 0.1-10 rad/s)."""
+        raise NotImplementedError(
+            f"'{self.name}' has delays: its poles are the infinitely many "
+            "characteristic roots; use wavecontrol.characteristic_roots(sys)")
+
+    def zeros(self):
+        """Refuses as `poles` does (the zeros of a delayed system are the
+        roots of an exponential polynomial)."""
+        raise NotImplementedError(
+            f"'{self.name}' has delays: its zeros are not a finite set; "
+            "evaluate sys(s) or use wavecontrol.frequency_response")
+
     def __call__(self, *args, **kwargs):
         # control.nlsys(sys) takes the system as its update function and
         # calls it as f(t, x, u, params)
@@ -429,6 +464,14 @@ _PC_ALGEBRA = {"__mul__": "series(first, then) for then * first",
                "__sub__": "parallel(sys1, -sys2)",
                "__rsub__": "parallel(sys1, -sys2)",
                "feedback": "feedback(sys1, sys2, sign)"}
+
+
+def _refuse_plot(what, name, caveat=""):
+    raise TypeError(
+        f"{what} cannot evaluate a delayed system (it takes only "
+        "StateSpace and TransferFunction systems); pass it the exact "
+        f"response instead: ct.{name}(wavecontrol.frequency_response(sys, "
+        f"omega)){caveat}")
 
 
 def _refuse_python_control(what):
