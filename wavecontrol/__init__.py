@@ -19,6 +19,8 @@ subpackages are the layers, bottom up; imports point downward only:
 from .core import DelaySystem, delay, interconnect
 from .core import feedback, parallel, series
 from .sim import RestHistory, rest_history, simulate
+from .sim import (default_timepts, forced_response, impulse_response,
+                  initial_response, step_info, step_response)
 from .linear import (AllMargins, CharacteristicRoots, DelayMargin,
                      LinearDelaySystem, StabilityChart, allmargin,
                      characteristic_roots, delay_margin, delayss,
@@ -56,6 +58,8 @@ __all__ = [
     "feedback", "series", "parallel",
     # numerics
     "simulate",
+    "step_response", "impulse_response", "initial_response",
+    "forced_response", "step_info", "default_timepts",
     "LinearDelaySystem", "delayss", "linearize", "find_operating_point",
     "frequency_response", "allmargin", "stability_margins", "AllMargins",
     "characteristic_roots", "spectral_abscissa", "is_stable", "delay_margin",

@@ -6,5 +6,9 @@ consistent line contents for reflecting channels (`rest`)."""
 
 from .simulate import simulate
 from .rest import RestHistory, rest_history
+from .responses import (default_timepts, forced_response, impulse_response,
+                        initial_response, step_info, step_response)
 
 __all__ = ["simulate", "RestHistory", "rest_history"]
+__all__ += ["step_response", "impulse_response", "initial_response",
+            "forced_response", "step_info", "default_timepts"]
