@@ -294,3 +294,14 @@ def test_error_paths():
         spectral_abscissa(s, foo=2)
     with pytest.raises(TypeError, match="unexpected keyword"):
         is_stable(s, foo=2)
+
+
+def test_delayed_integrator_root_at_zero_without_warnings():
+    import wavecontrol as wc
+    # e^{-2s}/s: A = 0 and no channel in a loop; the only root is 0
+    import warnings
+    s = wc.tf("s")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = wc.characteristic_roots(np.exp(-2 * s) / s, num=1)
+    np.testing.assert_allclose(np.asarray(r.roots), [0.0], atol=1e-12)

@@ -106,7 +106,12 @@ class _CharFun:
         if not np.all(np.isfinite(M)):
             return np.inf
         sv = np.linalg.svd(M, compute_uv=False)
-        return float(sv[-1] / self.scale(lam)) if sv.size else 0.0
+        if not sv.size:
+            return 0.0
+        sc = self.scale(lam)
+        # the scale vanishes only at lambda = 0 of a core with A = 0 and no
+        # channel in a loop (e.g. e^{-2s}/s): the error is then absolute
+        return float(sv[-1] / sc) if sc > 0 else float(sv[-1])
 
     def _iterate(self, lam, mult, maxiter):
         steps = []
