@@ -28,6 +28,7 @@ from .linear import (AllMargins, CharacteristicRoots, DelayMargin,
                      linearize, pade, spectral_abscissa, stability_chart,
                      stability_margins, thiran)
 from .linear import LaplaceTransferFunction, exp, ss, tf
+from .linear import NyquistResponse, nyquist_plot, nyquist_response
 from .waves import (REFLECTING_FORMS, WAVE_FORMS, ChannelEnergy,
                     CoupledSystem, DifferentialLength, WaveChannel,
                     channel_energy, couple, differential_length,
@@ -65,6 +66,7 @@ __all__ = [
     "characteristic_roots", "spectral_abscissa", "is_stable", "delay_margin",
     "stability_chart", "CharacteristicRoots", "DelayMargin", "StabilityChart",
     "pade", "thiran", "tf", "ss", "exp", "LaplaceTransferFunction",
+    "nyquist_response", "nyquist_plot", "NyquistResponse",
     # domain
     "original_wave", "feedback_wave", "tau_wave", "negative_wave",
     "scattering_wave", "WAVE_FORMS", "REFLECTING_FORMS",

@@ -19,6 +19,9 @@ Modules, bottom up (each imports only modules above it in this list):
 - ``frequency``: exact frequency response and loop margins;
 - ``system``: `LinearDelaySystem` and `delayss`;
 - ``linearize``: `linearize` and `find_operating_point`;
+- ``nyquist``: the Nyquist criterion on the exact response
+  (`nyquist_response`, `nyquist_plot`: encirclements, open- and closed-loop
+  root counts checked against each other);
 - ``constructors``: MATLAB's ways of writing a delay (``s = tf('s')`` with
   ``exp(-T*s)``; `tf` and `ss` with input, output and io delays);
 - ``pade``: Pade and Thiran approximations.
@@ -34,6 +37,7 @@ from .margin import DelayMargin, delay_margin
 from .chart import StabilityChart, stability_chart
 from .pade import pade, thiran
 from .constructors import LaplaceTransferFunction, exp, ss, tf
+from .nyquist import NyquistResponse, nyquist_plot, nyquist_response
 
 __all__ = [
     "LinearDelaySystem", "delayss", "linearize", "find_operating_point",
@@ -41,4 +45,5 @@ __all__ = [
     "characteristic_roots", "spectral_abscissa", "is_stable", "delay_margin",
     "stability_chart", "CharacteristicRoots", "DelayMargin", "StabilityChart",
     "pade", "thiran", "tf", "ss", "exp", "LaplaceTransferFunction",
+    "nyquist_response", "nyquist_plot", "NyquistResponse",
 ]

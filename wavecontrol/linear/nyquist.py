@@ -1,0 +1,550 @@
+"""Nyquist criterion for SISO delayed loops, on the exact response.
+
+`nyquist_response` evaluates the loop ``L`` exactly (no Pade) along the
+Nyquist contour, counts the encirclements ``N`` of -1, finds the number
+``P`` of open-loop characteristic roots in the right half plane and checks
+``Z = N + P`` against the right-half-plane characteristic roots of the
+closed loop ``1 + L = 0``.  The result is python-control's
+`NyquistResponseData` (a subclass, `NyquistResponse`, carrying the extra
+fields), so ``resp.plot()`` and ``control.nyquist_plot(resp)`` take it.
+
+The contour (upper half; the lower half is its mirror, L being real):
+
+- it starts at ``s = 0`` and runs up the imaginary axis to a top
+  frequency ``W`` beyond which ``|L(jw) - c| < 1/2 |1 + c|`` (checked on a
+  log grid up to ``100 W``; ``c = 0`` for strictly proper loops, ``c =
+  D11`` for a delay-free direct term), and is closed at infinity from
+  there (the arc maps into a disc around ``1 + c`` that does not hold 0,
+  so it adds the principal argument of ``(1 + c) / (1 + L(jW))``);
+- open-loop roots on the imaginary axis (``|Re| <= 1e-7 max(1, |p|)``:
+  integrators, undamped modes, found among the characteristic roots of
+  the open loop) are passed on the right by half circles (a quarter
+  circle at ``s = 0``) of radius `indent_radius`; they are not counted
+  in ``P``;
+- the axis grid is a log grid (200 points per decade) plus a linear grid
+  of step ``0.05 / tau_max`` (the delay phase turns by at most 0.05 rad
+  per step) and points around lightly damped core poles; it is then
+  refined by bisection wherever ``1 + L`` moves by more than 0.3 of its
+  distance to the origin between two points, so that passes close to -1
+  are followed.  More than `max_points` points is an error (default
+  grid) or a warning (refinement).
+
+P and the closed-loop count are taken from the characteristic roots of
+the realisation of ``L``: modes it hides (a non-minimal realisation,
+e.g. ``1/(s-1) + 1/(s(s-1))`` built in parallel) are counted in both, so
+the check ``Z = N + P`` still holds for the closed loop as realised.
+
+Loops whose delayed direct term makes ``L(jw)`` oscillate without limit
+(e.g. ``e^{-s}(s + 2)/(s + 1)``) are accepted only when that oscillation
+stays in the disc ``|L| < 1/2`` (then ``c = 0`` and a warning says that
+the closing is checked on the axis only); otherwise the count is not
+defined by this construction and a ValueError is raised.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import control as ct
+
+from .lft import _check_kwargs
+from .frequency import _features, _check_omega, _feedback_lft, _siso_lft
+from .spectrum import _roots_continuous, _DENSE_MAX
+from .discretization import _MAX_SIZE
+from .roots_result import _MARGIN_TOL
+
+__all__ = ["nyquist_response", "nyquist_plot", "NyquistResponse"]
+
+_PER_DECADE = 200          # log-grid density
+_DELAY_STEP = 0.05         # largest delay phase (rad) per grid step
+_REL_STEP = 0.3            # refine where |dF| > _REL_STEP * |F|
+_AXIS_TOL = 1e-7           # |Re p| <= _AXIS_TOL * max(1, |p|): on the axis
+
+
+class NyquistResponse(ct.NyquistResponseData):
+    """Nyquist response of a delayed loop with the Nyquist criterion check.
+
+    A python-control `NyquistResponseData` (``count``, ``contour`` -- the
+    upper half of the indented contour, from omega = 0 up --,
+    ``response`` = L on it, ``dt``, ``sysname``; ``plot()`` and
+    `control.nyquist_plot` take it) with, in addition:
+
+    Attributes
+    ----------
+    N : int
+        Clockwise encirclements of -1 by L along the whole closed contour
+        (= ``count``).
+    winding : float
+        The unrounded value of N.
+    P : int or None
+        Open-loop characteristic roots with Re > 0 (with multiplicity;
+        None if the search failed).
+    Z : int or None
+        ``N + P``: closed-loop roots in the right half plane predicted by
+        the Nyquist criterion.
+    Z_roots : int or None
+        Closed-loop characteristic roots (1 + L = 0) with Re > 0 found by
+        `characteristic_roots`.
+    agrees : bool or None
+        ``Z == Z_roots`` (None when either is unknown).
+    complete : bool
+        Both root searches were complete (`CharacteristicRoots.complete`).
+    open_loop_roots, closed_loop_roots : CharacteristicRoots or None
+        The two root searches (roots with Re >= a small negative bound).
+    axis_poles : ndarray
+        The open-loop roots on the imaginary axis (Im >= 0) indented.
+    indent_radius : float
+        Radius of the indentations used.
+    omega_max : float
+        Top frequency W of the axis part of the contour.
+    closing : complex
+        The point ``c`` the arc at infinity is closed on.
+    issues : list of str
+        Everything that makes the count or the check doubtful (each also
+        given as a warning, if warnings were asked for).
+
+    Notes
+    -----
+    ``response`` is returned as a copy each time it is read
+    (python-control's plot rescales it in place).
+    """
+
+    N = P = Z = Z_roots = agrees = winding = None
+    open_loop_roots = closed_loop_roots = None
+    complete = False
+    axis_poles = np.zeros(0, complex)
+    indent_radius = omega_max = np.nan
+    closing = 0j
+    issues = ()
+
+    def __init__(self, count, contour, response, dt, sysname=None,
+                 **extra):
+        super().__init__(count, contour, response, dt, sysname=sysname)
+        self.__dict__.update(extra)
+
+    @property
+    def response(self):
+        return self._response.copy()
+
+    @response.setter
+    def response(self, value):
+        self._response = np.asarray(value)
+
+    def __repr__(self):
+        return (f"NyquistResponse({self.sysname!r}: N={self.N}, P={self.P}, "
+                f"Z=N+P={self.Z}, closed-loop RHP roots={self.Z_roots}, "
+                f"agrees={self.agrees}, complete={self.complete}"
+                + (f", issues={len(self.issues)}" if self.issues else "")
+                + ")")
+
+
+# ---------------------------------------------------------------------------
+# roots
+# ---------------------------------------------------------------------------
+
+def _roots(lft, real_min, timeout):
+    try:
+        return _roots_continuous(lft.fold_zero_delays(), real_min, None,
+                                 None, _DENSE_MAX, _MAX_SIZE, timeout,
+                                 _MARGIN_TOL), ""
+    except (ValueError, np.linalg.LinAlgError) as err:
+        return None, str(err)
+
+
+def _on_axis(r):
+    return np.abs(r.real) <= _AXIS_TOL * np.maximum(1.0, np.abs(r))
+
+
+def _rhp_count(res):
+    if res is None or res.roots.size == 0:
+        return 0 if res is not None else None
+    r = res.roots
+    mult = np.asarray(res.multiplicities, int)
+    return int(mult[(r.real > 0) & ~_on_axis(r)].sum())
+
+
+# ---------------------------------------------------------------------------
+# the contour
+# ---------------------------------------------------------------------------
+
+def _default_grid(lft, W, max_points):
+    f = _features(lft)
+    lo = min(f.min() / 100, 1e-3) if f.size else 1e-3
+    lo = min(lo, W / 1e3)
+    grid = [np.zeros(1), np.logspace(np.log10(lo), np.log10(W), int(
+        np.ceil(np.log10(W / lo) * _PER_DECADE)) + 2)]
+    if lft.m:
+        step = _DELAY_STEP / lft.tau.max()
+        nlin = int(np.ceil(W / step)) + 1
+        if nlin > max_points:
+            raise ValueError(
+                f"nyquist_response: the contour up to omega = {W:.6g} rad/s "
+                f"needs {nlin} points to follow the delay phase (largest "
+                f"delay {lft.tau.max():.6g} s), more than max_points = "
+                f"{max_points}; raise max_points")
+        grid.append(np.linspace(0, W, nlin))
+    if lft.n:
+        for e in np.linalg.eigvals(lft.A).astype(complex):
+            d, w0 = abs(e.real), abs(e.imag)
+            if 0 < d < 0.05 * w0:
+                pts = w0 + d * np.linspace(-20, 20, 161)
+                grid.append(pts[(pts >= 0) & (pts <= W)])
+    return np.unique(np.concatenate(grid))
+
+
+def _top(lft, Lw, W0):
+    """Top frequency W and closing point c (or raise)."""
+    hf = np.random.default_rng(0).uniform(1e3, 1e6, 64) * max(W0, 1.0)
+    Linf = _direct(lft, hf)
+    direct = np.max(np.abs(Linf)) if Linf.size else 0.0
+    varying = bool(direct > 0 and
+                   np.max(np.abs(Linf - Linf[0])) > 1e-9 * direct)
+    if direct > 0 and varying:
+        if direct >= 0.5:
+            raise ValueError(
+                "nyquist_response: L has a delayed direct term (|L(jw)| "
+                f"keeps oscillating up to {direct:.3g} as w -> inf); the "
+                "contour cannot be closed at infinity, so the Nyquist count "
+                "is not defined here (use characteristic_roots of the "
+                "closed loop)")
+        c = 0j
+    else:
+        c = complex(Linf[0]) if direct > 0 else 0j
+    if abs(1 + c) < 1e-9:
+        raise ValueError("nyquist_response: L(inf) = -1: the loop is "
+                         "algebraically ill-posed")
+    W = W0
+    for _ in range(12):
+        chk = np.logspace(np.log10(W), np.log10(W) + 2, 400)
+        if np.all(np.abs(Lw(chk) - c) < 0.5 * abs(1 + c)):
+            return W, c, varying
+        W *= 10
+    raise ValueError("nyquist_response: |L(jw)| does not settle at high "
+                     f"frequency (checked up to {W:.3g} rad/s)")
+
+
+def _direct(lft, w):
+    """High-frequency part D11 + D12 (diag(e^{jw tau}) - D22)^-1 D21."""
+    if lft.m == 0:
+        return np.full(w.size, complex(lft.D11[0, 0]))
+    out = np.empty(w.size, complex)
+    for i, wi in enumerate(w):
+        M = np.diag(np.exp(1j * wi * lft.tau)) - lft.D22
+        try:
+            out[i] = (lft.D11 + lft.D12 @ np.linalg.solve(M, lft.D21))[0, 0]
+        except np.linalg.LinAlgError:
+            out[i] = np.inf
+    return out
+
+
+class _Contour:
+    """Points of the upper contour, ordered by key (the frequency);
+    arc >= 0 marks a point on the indentation around axis pole arc, at
+    angle theta."""
+
+    def __init__(self, grid, poles, r):
+        keys, arcs, thetas = [], [], []
+        keep = np.ones(grid.size, bool)
+        for w0 in poles:
+            keep &= ~((grid > w0 - r) & (grid < w0 + r))
+        keys.append(grid[keep])
+        arcs.append(np.full(keep.sum(), -1))
+        thetas.append(np.zeros(keep.sum()))
+        for k, w0 in enumerate(poles):
+            th = np.linspace(0 if w0 == 0 else -np.pi / 2, np.pi / 2, 41)
+            keys.append(w0 + r * np.sin(th))
+            arcs.append(np.full(th.size, k))
+            thetas.append(th)
+        self.poles, self.r = np.asarray(poles, float), r
+        self._set(np.concatenate(keys), np.concatenate(arcs),
+                  np.concatenate(thetas))
+
+    def _set(self, key, arc, theta):
+        o = np.lexsort((theta, key))
+        self.key, self.arc, self.theta = key[o], arc[o], theta[o]
+        self.s = 1j * self.key.astype(complex)
+        on = self.arc >= 0
+        self.s[on] = 1j * self.poles[self.arc[on]] + self.r * np.exp(
+            1j * self.theta[on])
+
+    def bisect(self, idx):
+        a, b = idx, idx + 1
+        same = (self.arc[a] == self.arc[b]) & (self.arc[a] >= 0)
+        key = 0.5 * (self.key[a] + self.key[b])
+        theta = np.where(same, 0.5 * (self.theta[a] + self.theta[b]), 0.0)
+        arc = np.where(same, self.arc[a], -1)
+        pk = self.poles[np.maximum(arc, 0)] if self.poles.size else 0.0
+        key = np.where(same, pk + self.r * np.sin(theta), key)
+        self._set(np.concatenate([self.key, key]),
+                  np.concatenate([self.arc, arc]),
+                  np.concatenate([self.theta, theta]))
+
+
+# ---------------------------------------------------------------------------
+# nyquist_response
+# ---------------------------------------------------------------------------
+
+def nyquist_response(L, omega=None, *, indent_radius=None, max_points=200_000,
+                     warn=True, timeout=None, xeq=None, ueq=None,
+                     params=None, **kwargs):
+    """Nyquist contour, encirclements and criterion check of a delayed loop.
+
+    Parameters
+    ----------
+    L : LinearDelaySystem, DelaySystem or python-control LTI
+        The SISO loop transfer function (continuous time); the closed loop
+        is ``1 + L = 0`` (negative unity feedback, ``L.feedback(1)``).
+    omega : array_like, optional
+        Frequencies (rad/s, >= 0) of the axis part of the contour instead
+        of the default grid; 0 is added, points within `indent_radius` of
+        an axis pole are replaced by the indentation, and the grid is
+        still refined by bisection and closed at infinity (a warning if
+        ``|L|`` has not settled at its top, see the module notes).
+    indent_radius : float, optional
+        Radius of the indentations around open-loop roots on the
+        imaginary axis.  Default ``1e-4 max(1, |p|)``, reduced to a
+        quarter of the distance from the pole to any other open-loop or
+        closed-loop root.
+    max_points : int, optional
+        Largest number of contour points (default 200000): the default
+        grid raises ValueError beyond it, the refinement stops there with
+        a warning.
+    warn : bool, optional
+        Issue the `issues` as warnings (default True).
+    timeout : float, optional
+        Wall-clock limit (s) of each of the two root searches.
+    xeq, ueq, params : optional
+        Operating point of a non-linear `L`.
+
+    Returns
+    -------
+    NyquistResponse
+        A `control.NyquistResponseData` (``count`` = N, ``contour`` and
+        ``response`` on the upper half) with ``N``, ``P``, ``Z = N + P``,
+        ``Z_roots``, ``agrees``, ``complete``, ``issues`` and the root
+        searches; see `NyquistResponse`.
+
+    Raises
+    ------
+    ValueError
+        For a MIMO or discrete-time `L`, a bad `omega`, `indent_radius`
+        or `max_points`, a default grid of more than `max_points`, or a
+        loop whose response does not settle at infinity.
+
+    Notes
+    -----
+    The contour and its closing are described in the module docstring
+    (`wavecontrol.linear.nyquist`).  N is the clockwise winding number of
+    ``1 + L`` (python-control's ``count``): twice the unwrapped phase
+    change along the upper half, by conjugate symmetry.  P counts the
+    open-loop roots with Re > 0 found with ``real_min`` slightly below 0
+    (axis roots are indented, not counted); Z_roots the closed-loop roots
+    with Re > 0.  A root search that is not `complete`, a closed-loop root
+    on (or within `indent_radius` of) the contour, a non-integer winding
+    or ``Z != Z_roots`` is listed in `issues`.
+
+    Examples
+    --------
+    >>> import numpy as np, wavecontrol as wc
+    >>> s = wc.tf('s')
+    >>> r = wc.nyquist_response(2 * np.exp(-s) / (s + 1), warn=False)
+    >>> r.N, r.P, r.Z, r.Z_roots
+    (0, 0, 0, 0)
+    """
+    _check_kwargs(kwargs, "nyquist_response")
+    if isinstance(L, (list, tuple)):
+        raise TypeError("nyquist_response: one loop at a time (L must be a "
+                        "single SISO system)")
+    lft = _siso_lft(L, "nyquist_response", xeq, ueq, params)
+    if lft.dt:
+        raise ValueError("nyquist_response: only continuous-time loops")
+    mp = int(max_points) if np.ndim(max_points) == 0 else 0
+    if mp != max_points or mp < 100:
+        raise ValueError("nyquist_response: max_points must be an integer "
+                         f">= 100, got {max_points!r}")
+    if indent_radius is not None and not (np.isscalar(indent_radius) and
+                                          np.isfinite(indent_radius) and
+                                          indent_radius > 0):
+        raise ValueError("nyquist_response: indent_radius must be a "
+                         f"positive number, got {indent_radius!r}")
+    if omega is not None:
+        omega = _check_omega(omega, 0, "nyquist_response")
+    issues = []
+
+    def Lw(w):
+        with np.errstate(all="ignore"):
+            return lft.transfer(1j * np.asarray(w, float))[:, 0, 0]
+
+    # --- roots: open loop (P, axis poles) and closed loop (Z) ---
+    f = _features(lft)
+    band = 1e-6 * max(1.0, f.max() if f.size else 1.0)
+    ol, why_ol = _roots(lft, -band, timeout)
+    cl_lft = _feedback_lft(lft)
+    cl, why_cl = _roots(cl_lft, -band, timeout)
+    for res, which, why in ((ol, "open", why_ol), (cl, "closed", why_cl)):
+        if res is None:
+            issues.append(f"the {which}-loop root search failed: {why}")
+        elif not res.complete:
+            issues.append(f"the {which}-loop root search is incomplete "
+                          f"({res.reason}); its right-half-plane count may "
+                          "miss roots")
+    olr = ol.roots if ol is not None else np.zeros(0, complex)
+    clr = cl.roots if cl is not None else np.zeros(0, complex)
+    ax = olr[_on_axis(olr) & (olr.imag >= -_AXIS_TOL)]
+    poles = np.unique(np.round(np.abs(ax.imag), 12))
+    if poles.size and poles[0] < _AXIS_TOL:
+        poles[0] = 0.0
+    others = np.concatenate([olr[~_on_axis(olr)], clr])
+    r = indent_radius
+    if r is None:
+        r = 1e-4 * max(1.0, poles.max()) if poles.size else 1e-4
+        for w0 in poles:
+            d = np.abs(others - 1j * w0)
+            d = np.concatenate([d, np.abs(poles[poles != w0] - w0),
+                                [2 * w0] if w0 > 0 else []])
+            d = d[d > 1e-9 * max(1.0, w0)]    # not a hidden mode at w0
+            if d.size:
+                r = min(r, 0.25 * d.min())
+    gaps = np.concatenate([np.diff(poles), 2 * poles[poles > 0]])
+    if gaps.size and r >= 0.5 * gaps.min():
+        raise ValueError(f"nyquist_response: indent_radius = {r:.3g} makes "
+                         "the indentations overlap (axis poles "
+                         f"{gaps.min():.3g} apart); give a smaller one")
+    for w0 in poles:
+        d = np.abs(others - 1j * w0)
+        if np.any((d <= r) & (d > 1e-9 * max(1.0, w0))):
+            issues.append(f"a root of the open or closed loop lies within "
+                          f"indent_radius = {r:.3g} of the axis pole "
+                          f"j{w0:.6g}; reduce indent_radius")
+
+    # --- the axis grid and the closing at infinity ---
+    W0 = 10 * f.max() if f.size else 10.0
+    if poles.size:
+        W0 = max(W0, 10 * poles.max())
+    W, c, wobbly = _top(lft, Lw, W0)
+    if wobbly:
+        issues.append("L has a delayed direct term (|L(jw)| oscillates "
+                      "below 1/2 as w -> inf); the arc at infinity was "
+                      "closed on 0, checked on the axis only")
+    if omega is None:
+        grid = _default_grid(lft, W, mp)
+    else:
+        grid = np.unique(np.concatenate([[0.0], omega]))
+        top = grid[-1]
+        chk = np.logspace(np.log10(max(top, 1e-12)),
+                          np.log10(max(top, 1e-12)) + 2, 200)
+        if not np.all(np.abs(Lw(chk) - c) < 0.5 * abs(1 + c)):
+            issues.append(f"omega stops at {top:.6g} rad/s where L has not "
+                          "settled (|L - L(inf)| >= |1 + L(inf)|/2 above "
+                          "it): the closing at infinity, and so the count, "
+                          "may be wrong")
+        W = top
+    if poles.size and poles.max() + r > grid[-1]:
+        grid = np.append(grid, poles.max() + 2 * r)
+    cont = _Contour(grid, poles, r)
+
+    # --- refinement of the passes close to -1 ---
+    F = 1 + _Ls(lft, cont.s)
+    for _ in range(60):
+        a = np.abs(F)
+        dF = np.abs(np.diff(F))
+        bad = (dF > _REL_STEP * np.minimum(a[:-1], a[1:])) | \
+            ~np.isfinite(dF)
+        gap = np.diff(cont.key) + np.abs(np.diff(cont.theta)) * r
+        bad &= gap > 1e-13 * np.maximum(1.0, cont.key[1:])
+        idx = np.flatnonzero(bad)
+        if idx.size == 0:
+            break
+        if cont.s.size + idx.size > mp:
+            issues.append(f"the refinement stopped at max_points = {mp} "
+                          "points; the count may be wrong")
+            break
+        cont.bisect(idx)
+        F = 1 + _Ls(lft, cont.s)
+    if not np.all(np.isfinite(F)):
+        issues.append("L is infinite at a point of the contour (an "
+                      "open-loop root on the axis missed by the root "
+                      "search?); the count is not reliable")
+        F = np.where(np.isfinite(F), F, 1e300)
+    if np.min(np.abs(F)) < 1e-9 * max(1.0, np.max(np.abs(F - 1))):
+        issues.append("1 + L vanishes (nearly) on the contour: a closed-"
+                      "loop root on the imaginary axis (critical gain)")
+
+    # --- winding number ---
+    phase = np.unwrap(np.angle(F))
+    closing = np.angle((1 + c) / F[-1])
+    winding = float(-(phase[-1] - phase[0] + closing) / np.pi)
+    N = int(np.round(winding))
+    if abs(winding - N) > 0.05:
+        issues.append(f"the winding number {winding:.3f} is not an "
+                      "integer; the contour is not closed properly")
+    P = _rhp_count(ol) if ol is not None else None
+    Zr = _rhp_count(cl) if cl is not None else None
+    on_ax = clr[_on_axis(clr)] if clr.size else clr
+    if on_ax.size:
+        issues.append("the closed loop has roots on the imaginary axis "
+                      f"({', '.join(f'{z:.4g}' for z in on_ax[:4])}): "
+                      "marginal, Z is ambiguous")
+    Z = None if P is None else N + P
+    agrees = None if Z is None or Zr is None else Z == Zr
+    if agrees is False:
+        issues.append(f"Nyquist criterion Z = N + P = {N} + {P} = {Z} "
+                      f"disagrees with the {Zr} closed-loop root(s) in the "
+                      "right half plane")
+    if warn:
+        for msg in issues:
+            warnings.warn(f"nyquist_response: {msg}", UserWarning,
+                          stacklevel=2)
+    sysname = getattr(L, "name", None) or lft.name
+    return NyquistResponse(
+        N, cont.s, F - 1, 0, sysname=sysname, N=N, winding=winding, P=P,
+        Z=Z, Z_roots=Zr, agrees=agrees,
+        complete=bool(ol is not None and ol.complete and cl is not None
+                      and cl.complete),
+        open_loop_roots=ol, closed_loop_roots=cl, axis_poles=1j * poles,
+        indent_radius=float(r), omega_max=float(W), closing=c,
+        issues=issues)
+
+
+def _Ls(lft, s):
+    with np.errstate(all="ignore"):
+        return lft.transfer(np.asarray(s, complex))[:, 0, 0]
+
+
+def nyquist_plot(L, omega=None, *, indent_radius=None, max_points=200_000,
+                 warn=True, **kwargs):
+    """Nyquist plot of a delayed loop (exact response, indented contour).
+
+    Computes `nyquist_response` and plots it with python-control's
+    `control.nyquist_plot` (the mirror for negative frequencies, arrows,
+    the rescaling of large values).
+
+    Parameters
+    ----------
+    L : LinearDelaySystem, DelaySystem, python-control LTI or NyquistResponse
+        The SISO loop (or a response already computed, plotted as it is).
+    omega : array_like, optional
+        As in `nyquist_response`.
+    indent_radius : float, optional
+        As in `nyquist_response`.
+    max_points : int, optional
+        As in `nyquist_response`.
+    warn : bool, optional
+        As in `nyquist_response`.
+    **kwargs
+        Passed to `control.nyquist_plot` (``ax``, ``label``, ``color``,
+        ``unit_circle``, ``max_curve_magnitude``, ...).
+
+    Returns
+    -------
+    control.ControlPlot
+    """
+    if isinstance(L, ct.NyquistResponseData):
+        if omega is not None or indent_radius is not None:
+            raise ValueError("nyquist_plot: omega and indent_radius apply "
+                             "to a system, not to a computed response")
+    else:
+        L = nyquist_response(L, omega, indent_radius=indent_radius,
+                             max_points=max_points, warn=warn)
+    return ct.nyquist_plot(L, **kwargs)
