@@ -371,3 +371,15 @@ def test_frequency_response_lower_limit_zero():
     assert np.isinf(fr.complex[0])          # the integrator's pole at 0
     fr = frequency_response(loop(), omega_limits=(1e-20, 1.0), omega_num=3)
     np.testing.assert_allclose(fr.omega, [1e-20, 1e-10, 1.0], rtol=1e-12)
+
+
+def test_response_unpacks_as_python_controls():
+    # mag, phase, omega = ... as control.frequency_response(sys, omega)
+    import control as ct
+    import wavecontrol as wc
+    w = np.array([0.1, 1.0, 4.0])
+    mag, phase, omega = wc.frequency_response(ct.tf(1, [1, 1]), w)
+    ref_mag, ref_phase, ref_omega = ct.frequency_response(ct.tf(1, [1, 1]), w)
+    np.testing.assert_allclose(mag, ref_mag, rtol=1e-14)
+    np.testing.assert_allclose(phase, ref_phase, rtol=1e-14)
+    np.testing.assert_array_equal(omega, ref_omega)

@@ -192,7 +192,8 @@ def frequency_response(sys, omega=None, *, omega_limits=None,
     return ct.FrequencyResponseData(
         resp, omega, dt=lft.dt if lft.dt else 0,
         inputs=list(lft.inputs) or lft.nu, outputs=list(lft.outputs) or
-        lft.ny, name=sysname, sysname=sysname, squeeze=squeeze)
+        lft.ny, name=sysname, sysname=sysname, squeeze=squeeze,
+        return_magphase=True, plot_type="bode")
 
 
 # ---------------------------------------------------------------------------
