@@ -354,6 +354,10 @@ def test_fast_modes_large_system_arpack_tiles_lambert():
     assert len(r.roots) == ref.size == 2 * q
     for e in ref:
         assert np.min(np.abs(r.roots - e)) < 1e-9
+    # ARPACK starts from a fixed vector: the same roots, bit for bit
+    r2 = characteristic_roots(delayss(A, delayterms=[(1.0,
+                                                      -0.05 * np.eye(2 * q))]))
+    np.testing.assert_array_equal(np.asarray(r.roots), np.asarray(r2.roots))
 
 
 def test_neutral_num_beyond_the_finite_set_says_why():

@@ -492,7 +492,8 @@ def _frequency_tiles(lft, region, degrees, deadline, partial=True,
             try:
                 nu = spla.eigs(lop, k=k, which="LM",
                                return_eigenvectors=False, tol=1e-9,
-                               ncv=min(dim - 1, 2 * k + 1), maxiter=5000)
+                               ncv=min(dim - 1, 2 * k + 1), maxiter=5000,
+                               v0=start_vector(dim))
             except spla.ArpackNoConvergence:
                 stuck = "ARPACK did not converge"
                 break
@@ -570,7 +571,7 @@ def _arpack_tiles(lft, N, region, num, complete, reason, imag_max,
         try:
             mu = spla.eigs(lop, k=k, which="LM", return_eigenvectors=False,
                            tol=1e-9, ncv=min(dim - 1, 2 * k + 1),
-                           maxiter=5000)
+                           maxiter=5000, v0=start_vector(dim))
         except spla.ArpackNoConvergence:
             why = "ARPACK did not converge"
             break
@@ -608,3 +609,10 @@ def _arpack_tiles(lft, N, region, num, complete, reason, imag_max,
               f"[{region:.3g}, {xmax:.3g}], Im in [0, {covered:.3g}]; dim "
               f"{dim}) + Newton")
     return _IGResult(ev, N, region, complete, method, reason, imag_max)
+
+
+def start_vector(dim):
+    """ARPACK's start vector: fixed (seeded), so that the same system gives
+    the same roots in every run (scipy's default draws it from the
+    operating system's randomness)."""
+    return np.random.default_rng(20261216).standard_normal(dim)

@@ -52,8 +52,8 @@ import scipy.sparse.linalg as spla
 from ..core.arrays import positive_float, positive_int, _short
 from .lft import _lft_data, _check_kwargs
 from .root_bounds import _strong_abscissa
-from .discretization import (_ig_eigenvalues, _lifted_discrete,
-                             _Deadline, _MAX_SIZE)
+from .discretization import (_Deadline, _MAX_SIZE, _ig_eigenvalues,
+                             _lifted_discrete, start_vector)
 from .newton import _CharFun, _PointSet, _refine_all, _with_conjugates
 from .roots_result import CharacteristicRoots, _MARGIN_TOL
 
@@ -131,7 +131,7 @@ def _roots_discrete(lft, real_min, num, margin_tol=_MARGIN_TOL):
     else:
         k = min(dim - 2, max(2 * (num or 20) + 10, 40))
         ev = spla.eigs(M, k=k, which="LM", return_eigenvectors=False,
-                       tol=1e-12)
+                       tol=1e-12, v0=start_vector(dim))
         method = f"ARPACK: {k} largest eigenvalues of the lifted matrix"
         complete = False
         reason = (f"the lifted matrix (dim {dim}) is too large for a dense "
