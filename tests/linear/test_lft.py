@@ -37,11 +37,18 @@ def test_lft_data_of_a_non_linear_system_is_that_of_its_linearization():
     assert lft.name == "cubic$linearized"
 
 
-def test_lft_data_params_warn_only_for_a_plain_delay_system():
+def test_lft_data_of_a_linear_system_warns_of_ignored_arguments():
+    # nothing is silently ignored: an operating point or parameters given
+    # for a linear system are named in a warning (it is its own
+    # linearisation), and nothing is said when none is given
     core = ct.ss([[-1.]], [[1., 2.]], [[1.], [3.]], [[0., 0.], [0., 0.]],
                  inputs=["u", "w"], outputs=["y", "z"], name="core")
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        _lft_data(LinearDelaySystem(core, [0.5]), params={"k": 1})
-    with pytest.warns(UserWarning, match="params ignored"):
-        _lft_data(wc.DelaySystem(core, [0.5]), params={"k": 1})
+    for sys in (LinearDelaySystem(core, [0.5]), wc.DelaySystem(core, [0.5]),
+                ct.ss(-1., 1., 1., 0.)):
+        with pytest.warns(UserWarning, match="params ignored"):
+            _lft_data(sys, params={"k": 1})
+        with pytest.warns(UserWarning, match="xeq, ueq ignored"):
+            _lft_data(sys, xeq=[0.], ueq=0.)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            _lft_data(sys)

@@ -480,19 +480,30 @@ def _linearized_name(sys):
 # The entry point of the analyses
 # ---------------------------------------------------------------------------
 
+def _ignored(who, sys, xeq, ueq, params):
+    """Warn that an operating point or parameters given for a linear
+    system (its own linearisation) are not used."""
+    given = [n for n, v in (("xeq", xeq), ("ueq", ueq), ("params", params))
+             if (v is not None and n != "params") or (n == "params" and v)]
+    if given:
+        warnings.warn(f"{who}: {', '.join(given)} ignored: "
+                      f"'{getattr(sys, 'name', 'sys')}' is linear (a "
+                      "StateSpace core), its own linearisation",
+                      UserWarning, stacklevel=4)
+
+
 def _lft_data(sys, *, who="sys", xeq=None, ueq=None, params=None, t=0):
     """Return the `_LFT` of any supported system.
 
     A non-linear system (DelaySystem with non-linear core or a plain
     NonlinearIOSystem) needs an operating point `xeq` (and `ueq`)."""
     if isinstance(sys, _LFTSystem):
+        _ignored(who, sys, xeq, ueq, params)
         return sys._blocks()    # a linear system is its own linearisation
     if _is_delay_system(sys):
         core = sys.core
         if isinstance(core, ct.StateSpace):
-            if params:
-                warnings.warn(f"{who}: params ignored for a linear "
-                              "(StateSpace) core", UserWarning, stacklevel=3)
+            _ignored(who, sys, xeq, ueq, params)
             tau = _check_delays(sys.delays, _timebase(core.dt), f"{who}.delays")
             return _lft_from_ss(core, tau, getattr(sys, "name", "sys"))
         if xeq is None:
@@ -508,6 +519,7 @@ def _lft_data(sys, *, who="sys", xeq=None, ueq=None, params=None, t=0):
                             _linearized_name(sys), lin.ninputs - m,
                             lin.noutputs - m)
     if isinstance(sys, (ct.TransferFunction, ct.StateSpace)):
+        _ignored(who, sys, xeq, ueq, params)
         ss = sys if isinstance(sys, ct.StateSpace) else ct.ss(sys)
         return _lft_from_ss(ss, np.zeros(0), sys.name)
     if isinstance(sys, ct.NonlinearIOSystem):
