@@ -71,10 +71,17 @@ def _index(idx, labels, what, func):
     return int(idx)
 
 
-def _reject_kwargs(kwargs, func):
+def _resolve(func, kwargs, *params):
+    """The values of `params` (``(name, value, default)`` triples), with
+    python-control's aliases (``T``, ``X0``, ``U``, ``input``, ...) taken
+    from `kwargs`; a keyword left over is refused, naming `func`."""
+    _process_kwargs(kwargs, _timeresp_aliases)
+    out = [_process_param(name, value, kwargs, _timeresp_aliases,
+                          sigval=default) for name, value, default in params]
     if kwargs:
         raise TypeError(f"{func}: unrecognized keyword(s): "
                         f"{', '.join(sorted(kwargs))}")
+    return out
 
 
 def _run(dsys, T, func, **kw):
@@ -314,19 +321,14 @@ def step_response(sysdata, timepts=None, initial_state=0.,
     signals are accepted as indices (python-control takes only ints).
     """
     func = "step_response"
-    _process_kwargs(kwargs, _timeresp_aliases)
-    T = _process_param("timepts", timepts, kwargs, _timeresp_aliases)
-    X0 = _process_param("initial_state", initial_state, kwargs,
-                        _timeresp_aliases, sigval=0.)
-    inp = _process_param("input_indices", input_indices, kwargs,
-                         _timeresp_aliases)
-    outp = _process_param("output_indices", output_indices, kwargs,
-                          _timeresp_aliases)
-    return_x = _process_param("return_states", return_states, kwargs,
-                              _timeresp_aliases, sigval=False)
-    T_num = _process_param("timepts_num", timepts_num, kwargs,
-                           _timeresp_aliases)
-    _reject_kwargs(kwargs, func)
+    T, X0, inp, outp, return_x, T_num = _resolve(
+        func, kwargs,
+        ("timepts", timepts, None),
+        ("initial_state", initial_state, 0.),
+        ("input_indices", input_indices, None),
+        ("output_indices", output_indices, None),
+        ("return_states", return_states, False),
+        ("timepts_num", timepts_num, None))
     T = _timepts(sysdata, T, T_num, func)
     if isinstance(sysdata, (list, tuple)):
         return ct.TimeResponseList([step_response(
@@ -455,17 +457,13 @@ def impulse_response(sysdata, timepts=None, input_indices=None,
     a pulse of height 1/dt in the first sample, as python-control.
     """
     func = "impulse_response"
-    _process_kwargs(kwargs, _timeresp_aliases)
-    T = _process_param("timepts", timepts, kwargs, _timeresp_aliases)
-    inp = _process_param("input_indices", input_indices, kwargs,
-                         _timeresp_aliases)
-    outp = _process_param("output_indices", output_indices, kwargs,
-                          _timeresp_aliases)
-    return_x = _process_param("return_states", return_states, kwargs,
-                              _timeresp_aliases, sigval=False)
-    T_num = _process_param("timepts_num", timepts_num, kwargs,
-                           _timeresp_aliases)
-    _reject_kwargs(kwargs, func)
+    T, inp, outp, return_x, T_num = _resolve(
+        func, kwargs,
+        ("timepts", timepts, None),
+        ("input_indices", input_indices, None),
+        ("output_indices", output_indices, None),
+        ("return_states", return_states, False),
+        ("timepts_num", timepts_num, None))
     if isinstance(sysdata, (list, tuple)):
         T = _timepts(sysdata, T, T_num, func)
         return ct.TimeResponseList([impulse_response(
@@ -574,17 +572,13 @@ def initial_response(sysdata, timepts=None, initial_state=0,
     initial condition is a function (`history`), not only `initial_state`.
     """
     func = "initial_response"
-    _process_kwargs(kwargs, _timeresp_aliases)
-    T = _process_param("timepts", timepts, kwargs, _timeresp_aliases)
-    X0 = _process_param("initial_state", initial_state, kwargs,
-                        _timeresp_aliases, sigval=0.)
-    outp = _process_param("output_indices", output_indices, kwargs,
-                          _timeresp_aliases)
-    return_x = _process_param("return_states", return_states, kwargs,
-                              _timeresp_aliases, sigval=False)
-    T_num = _process_param("timepts_num", timepts_num, kwargs,
-                           _timeresp_aliases)
-    _reject_kwargs(kwargs, func)
+    T, X0, outp, return_x, T_num = _resolve(
+        func, kwargs,
+        ("timepts", timepts, None),
+        ("initial_state", initial_state, 0.),
+        ("output_indices", output_indices, None),
+        ("return_states", return_states, False),
+        ("timepts_num", timepts_num, None))
     T = _timepts(sysdata, T, T_num, func)
     if isinstance(sysdata, (list, tuple)):
         return ct.TimeResponseList([initial_response(
@@ -649,15 +643,12 @@ def forced_response(sysdata, timepts=None, inputs=0., initial_state=0.,
     equally spaced in continuous time.
     """
     func = "forced_response"
-    _process_kwargs(kwargs, _timeresp_aliases)
-    T = _process_param("timepts", timepts, kwargs, _timeresp_aliases)
-    U = _process_param("inputs", inputs, kwargs, _timeresp_aliases,
-                       sigval=0.)
-    X0 = _process_param("initial_state", initial_state, kwargs,
-                        _timeresp_aliases, sigval=0.)
-    return_x = _process_param("return_states", return_states, kwargs,
-                              _timeresp_aliases, sigval=None)
-    _reject_kwargs(kwargs, func)
+    T, U, X0, return_x = _resolve(
+        func, kwargs,
+        ("timepts", timepts, None),
+        ("inputs", inputs, 0.),
+        ("initial_state", initial_state, 0.),
+        ("return_states", return_states, None))
     if isinstance(sysdata, (list, tuple)):
         return ct.TimeResponseList([forced_response(
             s, T, U, X0, transpose=transpose, params=params,
@@ -747,13 +738,11 @@ def step_info(sysdata, timepts=None, timepts_num=None, final_output=None,
     A final value of exactly 0 cannot be given (python-control then takes
     the last value).
     """
-    _process_kwargs(kwargs, _timeresp_aliases)
-    T = _process_param("timepts", timepts, kwargs, _timeresp_aliases)
-    T_num = _process_param("timepts_num", timepts_num, kwargs,
-                           _timeresp_aliases)
-    yfinal = _process_param("final_output", final_output, kwargs,
-                            _timeresp_aliases)
-    _reject_kwargs(kwargs, "step_info")
+    T, T_num, yfinal = _resolve(
+        "step_info", kwargs,
+        ("timepts", timepts, None),
+        ("timepts_num", timepts_num, None),
+        ("final_output", final_output, None))
     opts = dict(SettlingTimeThreshold=SettlingTimeThreshold,
                 RiseTimeLimits=RiseTimeLimits)
     if isinstance(sysdata, ct.TimeResponseData):
