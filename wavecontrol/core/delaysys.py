@@ -678,13 +678,6 @@ def _same_name(core, member):
     return member
 
 
-def _result_class(*operands):
-    """The class that wraps an algebra result: that of the first delayed
-    operand (`DelaySystem` when there is none)."""
-    return next((type(s) for s in operands if isinstance(s, DelaySystem)),
-                DelaySystem)
-
-
 def feedback(sys1, sys2=1, sign=-1, **kwargs) -> DelaySystem:
     """Feedback interconnection ``y = sys1(u + sign * sys2(y))``, exact.
 
@@ -727,7 +720,7 @@ def feedback(sys1, sys2=1, sign=-1, **kwargs) -> DelaySystem:
     algebra does that for transfer functions and state spaces): the sizes
     must match.
     """
-    new = _result_class(sys1, sys2)._from_parts(
+    new = DelaySystem._from_parts(
         *_algebra.feedback(sys1, sys2, sign))
     if kwargs:
         new.update_names(**kwargs)
@@ -760,7 +753,7 @@ def series(*sys, **kwargs) -> DelaySystem:
         raise TypeError("series needs at least one system")
     out = sys[0]
     for nxt in sys[1:]:
-        out = _result_class(out, nxt)._from_parts(*_algebra.series(out, nxt))
+        out = DelaySystem._from_parts(*_algebra.series(out, nxt))
     if not isinstance(out, DelaySystem):
         out = DelaySystem(_as_iosystem(out, "series"), [])
     if kwargs:
@@ -795,7 +788,7 @@ def parallel(*sys, **kwargs) -> DelaySystem:
         raise TypeError("parallel needs at least one system")
     out = sys[0]
     for nxt in sys[1:]:
-        out = _result_class(out, nxt)._from_parts(
+        out = DelaySystem._from_parts(
             *_algebra.parallel(out, nxt))
     if not isinstance(out, DelaySystem):
         out = DelaySystem(_as_iosystem(out, "parallel"), [])
