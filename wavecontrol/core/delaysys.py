@@ -33,6 +33,8 @@ from .checks import _is_discrete, _signal_count, check_delays, set_labels
 from .declarations import (_check_shared, _check_state_blocks,
                            _check_state_map)
 from .join import CHANNEL_IN, CHANNEL_OUT, _channel_labels, close as _close
+from .timing import (ChannelTiming, TimedChannel, VaryingDelay,
+                     channel_list, split_channel_delays)
 
 __all__ = ["DelaySystem", "delay", "interconnect", "feedback", "series",
            "parallel"]
@@ -157,7 +159,14 @@ class DelaySystem(ct.InputOutputSystem):
             raise ValueError(f"core '{core.name}' must define its numbers of "
                              "inputs, outputs and states")
         dt = core.dt
-        tau = check_delays(delays, dt=dt if _is_discrete(dt) else 0,
+        vals, timing = split_channel_delays(delays)
+        if timing is not None and _is_discrete(dt):
+            raise ValueError(
+                f"'{name or core.name}' is a discrete-time system: its "
+                "channels count whole samples; time-varying, switched and "
+                "sampled channel laws need a continuous-time diagram")
+        tau = check_delays(delays if vals is None else vals,
+                           dt=dt if _is_discrete(dt) else 0,
                            what=f"delays of '{name or core.name}'")
         nd = tau.size
         if nd > core.ninputs or nd > core.noutputs:
@@ -188,6 +197,7 @@ class DelaySystem(ct.InputOutputSystem):
         self._core = core
         self._delays = tau
         self._delays.setflags(write=False)
+        self._timing = timing
         self._shared = _check_shared(shared_entries, nd)
         self._entry_map = _check_state_map(entry_map, nd, core.nstates)
         self._state_output_map = _check_state_map(
@@ -213,6 +223,33 @@ class DelaySystem(ct.InputOutputSystem):
     def delays(self) -> np.ndarray:
         """Channel delays (seconds; samples in discrete time), read-only."""
         return self._delays
+
+    @property
+    def timing(self) -> tuple | None:
+        """Per channel, its timing law (a `TimedChannel`: the law and the
+        channel's index in it) or None for a constant delay; None when
+        every delay is constant.  A timed channel's entry in `delays` is
+        its bound (the law's largest delay)."""
+        return self._timing
+
+    @property
+    def channel_delays(self) -> list:
+        """Per channel, its constant delay (a float) or its
+        `TimedChannel`: the channel list joins carry over."""
+        return channel_list(self._delays, self._timing)
+
+    def _refuse_timing(self, what: str) -> None:
+        """Raise when a channel has a timing law (`what` needs constant
+        delays)."""
+        if self._timing is None:
+            return
+        k = next(i for i, t in enumerate(self._timing) if t is not None)
+        raise ValueError(
+            f"{what} needs constant delays, but channel {k} of "
+            f"'{self.name}' has a {self._timing[k].law.kind}: simulate it, "
+            "or analyse the diagram at fixed delays with "
+            "sys.with_delays(values) (e.g. sys.with_delays(sys.delays), "
+            "every channel at its largest delay)")
 
     @property
     def shared_entries(self) -> np.ndarray | None:
@@ -281,7 +318,13 @@ class DelaySystem(ct.InputOutputSystem):
         return self.nstates == 0 and self.nchannels == 0
 
     def with_delays(self, delays) -> "DelaySystem":
-        """The same diagram with other channel delays (one per channel)."""
+        """The same diagram with other channel delays (one per channel,
+        constant: any timing law of the channels is replaced)."""
+        if split_channel_delays(delays)[1] is not None:
+            raise TypeError("with_delays takes constant delays (numbers); "
+                            "to give channels timing laws build the diagram "
+                            "with them (wavecontrol.delay(law), a network's "
+                            "delays=...)")
         tau = np.asarray(delays, dtype=float).reshape(-1)
         if tau.size != self.nchannels:
             raise ValueError(f"'{self.name}' has {self.nchannels} channels; "
@@ -290,6 +333,7 @@ class DelaySystem(ct.InputOutputSystem):
         new._delays = check_delays(tau, dt=self.dt if self.isdtime(
             strict=True) else 0, what=f"delays of '{self.name}'")
         new._delays.setflags(write=False)
+        new._timing = None
         return new
 
     def scaled(self, factor: float) -> "DelaySystem":
@@ -297,13 +341,15 @@ class DelaySystem(ct.InputOutputSystem):
         factor = float(factor)
         if not np.isfinite(factor) or factor <= 0:
             raise ValueError(f"factor must be finite and > 0; got {factor}")
+        self._refuse_timing("scaled")
         return self.with_delays(self._delays * factor)
 
     # -- printing ------------------------------------------------------------
     def __repr__(self) -> str:
         unit = "samples" if self.isdtime(strict=True) else "s"
         if self.nchannels <= 6:
-            dl = ", ".join(f"{d:g}" for d in self._delays)
+            dl = ", ".join(self._delay_text(k) for k in range(
+                self.nchannels))
         else:
             dl = (f"{self.nchannels} delays in "
                   f"[{self._delays.min():g}, {self._delays.max():g}]")
@@ -312,13 +358,23 @@ class DelaySystem(ct.InputOutputSystem):
                 f"{self.nchannels} channels ({dl} {unit}); "
                 f"core {type(self._core).__name__}>")
 
+    def _delay_text(self, k: int) -> str:
+        d = self._delays[k]
+        if self._timing is not None and self._timing[k] is not None:
+            return f"tau(t) <= {d:g}"
+        return f"{d:g}"
+
     def __str__(self) -> str:
         out = ct.InputOutputSystem.__str__(self)
         unit = "samples" if self.isdtime(strict=True) else "s"
         lines = [f"\nDelay channels ({self.nchannels}): "
                  f"w_k(t) = z_k(t - tau_k)"]
         for k, d in enumerate(self._delays[:20]):
-            lines.append(f"  k={k}: tau = {d:g} {unit}")
+            if self._timing is not None and self._timing[k] is not None:
+                lines.append(f"  k={k}: {self._timing[k].law.kind}, "
+                             f"tau <= {d:g} {unit}")
+            else:
+                lines.append(f"  k={k}: tau = {d:g} {unit}")
         if self.nchannels > 20:
             lines.append(f"  ... ({self.nchannels - 20} more)")
         lines.append(f"Core: {type(self._core).__name__} "
@@ -423,7 +479,8 @@ class DelaySystem(ct.InputOutputSystem):
         when the core is a state space (every part linear), else a
         `DelaySystem`."""
         lin = DelaySystem._linear_form
-        if lin is not None and isinstance(core, ct.StateSpace):
+        if lin is not None and isinstance(core, ct.StateSpace) and \
+                split_channel_delays(delays)[1] is None:
             return lin(core, delays)
         return DelaySystem(core, delays)
 
@@ -520,21 +577,25 @@ def _refuse_python_control(what):
         "wavecontrol.interconnect (same arguments and signal names)")
 
 
-def delay(T: ArrayLike, inputs: int | str | list[str] = 1,
+def delay(T: Any, inputs: int | str | list[str] = 1,
           outputs: int | str | list[str] | None = None,
           name: str | None = None,
-          dt: float | bool | None = None) -> DelaySystem:
+          dt: float | bool | None = None, *,
+          max_delay: Any = None, min_delay: Any = None) -> DelaySystem:
     """A pure transport delay block, y(t) = u(t - T), of any width.
 
     Parameters
     ----------
-    T : float or array_like
+    T : float, array_like, callable or timing law
         Delay in seconds (> 0 and finite); one value for all signals or one
         per signal.  In discrete time (`dt` given) T counts samples and must
         be a whole number; the delay is then exact.  ``T = 0`` gives a
         pass-through (y = u) without delay channel, so that sweeps of the
         delay down to zero stay valid; note that a loop closed through a
-        zero delay is algebraic.
+        zero delay is algebraic.  A callable ``T(t)`` is a time-varying
+        delay (`max_delay` is then required, see `varying_delay`); a timing
+        law (`varying_delay`, `piecewise_delay`, `sampled`) spanning one
+        channel or one per signal gives those channels its timing.
     inputs : int or list of str, optional
         Number of signals or their names (default one signal, ``u[0]``).
     outputs : int or list of str, optional
@@ -543,6 +604,8 @@ def delay(T: ArrayLike, inputs: int | str | list[str] = 1,
         Block name, used in ``'name.signal'`` specifications.
     dt : float or True, optional
         Sampling time: makes a discrete-time delay of T samples.
+    max_delay, min_delay : float or array_like, optional
+        Bounds of a callable T (see `varying_delay`); refused otherwise.
 
     Returns
     -------
@@ -566,6 +629,25 @@ def delay(T: ArrayLike, inputs: int | str | list[str] = 1,
                          "a delay block has as many outputs as inputs")
     if dt is not None and not (dt is True or (is_scalar(dt) and dt > 0)):
         raise ValueError(f"dt must be a sampling time > 0 or True; got {dt!r}")
+    if callable(T) and not isinstance(T, ChannelTiming):
+        if max_delay is None:
+            raise ValueError("a time-varying delay T(t) needs max_delay= "
+                             "(a bound on T, which sets the history kept)")
+        T = VaryingDelay(T, max_delay, min_delay=min_delay)
+    elif max_delay is not None or min_delay is not None:
+        raise ValueError("max_delay and min_delay bound a time-varying "
+                         "delay T(t): give T as a callable, or drop them")
+    if isinstance(T, ChannelTiming):
+        if dt is not None:
+            raise ValueError("a timing law needs a continuous-time delay "
+                             "block: drop dt")
+        if T.size not in (1, n):
+            raise ValueError(f"delay: the timing law spans {T.size} "
+                             f"channels for {n} signals; give a law of one "
+                             "channel or one per signal")
+        chans = [TimedChannel(T, 0 if T.size == 1 else i) for i in range(n)]
+        core = _delay_core(n, np.arange(n), in_labels, out_labels, name, {})
+        return DelaySystem(core, chans)
     tau = check_delays(T, dt=dt if dt is not None else 0, what="delay T",
                        allow_zero=True)
     if tau.size == 1:
@@ -574,20 +656,25 @@ def delay(T: ArrayLike, inputs: int | str | list[str] = 1,
         raise ValueError(f"delay: got {tau.size} delays for {n} signals; "
                          "give one delay or one per signal")
     chan = np.flatnonzero(tau > 0)
+    kw = {} if dt is None else {"dt": dt}
+    core = _delay_core(n, chan, in_labels, out_labels, name, kw)
+    return DelaySystem._from_parts(core, tau[chan])
+
+
+def _delay_core(n, chan, in_labels, out_labels, name, kw):
+    """Static core of a delay block: y_i = w_c (delayed signals `chan`)
+    or u_i (zero delay); z_c = u_i."""
     m = chan.size
-    # Static core: y_i = w_c (delayed) or u_i (zero delay); z_c = u_i.
     D = np.zeros((n + m, n + m))
     direct = np.setdiff1d(np.arange(n), chan)
     D[direct, direct] = 1.0
     D[chan, n + np.arange(m)] = 1.0
     D[n + np.arange(m), chan] = 1.0
-    kw = {} if dt is None else {"dt": dt}
-    core = ct.ss(np.zeros((0, 0)), np.zeros((0, n + m)),
+    return ct.ss(np.zeros((0, 0)), np.zeros((0, n + m)),
                  np.zeros((n + m, 0)), D,
                  inputs=in_labels + _channel_labels(CHANNEL_IN, m),
                  outputs=out_labels + _channel_labels(CHANNEL_OUT, m),
                  name=name, **kw)
-    return DelaySystem._from_parts(core, tau[chan])
 
 
 def interconnect(syslist: Any, connections: Any = None, inplist: Any = None,
@@ -627,7 +714,7 @@ def interconnect(syslist: Any, connections: Any = None, inplist: Any = None,
             cores.append(s.core)
             for k in range(s.nchannels):
                 chans.append((isys, s.ninputs + k, s.noutputs + k))
-            delays.extend(s.delays.tolist())
+            delays.extend(s.channel_delays)
         else:
             cores.append(s)
     check_unused = kwargs.pop("check_unused", True)

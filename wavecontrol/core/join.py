@@ -41,6 +41,11 @@ def lft_parts(sys):
     if core is None or delays is None or not isinstance(
             core, ct.InputOutputSystem):
         return None
+    if getattr(sys, "timing", None) is not None:
+        # timed channels: an object array of floats and TimedChannels
+        out = np.empty(len(sys.timing), dtype=object)
+        out[:] = sys.channel_delays
+        return core, out
     return core, np.asarray(delays, dtype=float)
 
 
@@ -110,7 +115,17 @@ def join(members, connect, inmap, outmap, *, inputs, outputs, name=None):
                  inputs=list(inputs), outputs=list(outputs),
                  states=states if len(set(states)) == len(states) else None,
                  params={}, name=name, exact=True)
-    return core, np.asarray(delays, dtype=float)
+    return core, _channel_array(delays)
+
+
+def _channel_array(delays: list) -> np.ndarray:
+    """The joined channel list: floats, or an object array when some
+    channel has a timing law (see `timing.TimedChannel`)."""
+    if any(not isinstance(d, float) for d in delays):
+        out = np.empty(len(delays), dtype=object)
+        out[:] = delays
+        return out
+    return np.asarray(delays, dtype=float)
 
 
 def close(subs, chans, connect_map, input_map, output_map, *, inputs,

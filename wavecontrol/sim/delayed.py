@@ -63,11 +63,14 @@ class StepReads:
     """
 
     def __init__(self, hist: ChannelHistory, tau, ny, out, u_of_t, *,
-                 neutral, Cz, atol, rtol, norm, fixed):
+                 neutral, Cz, atol, rtol, norm, fixed, timing=None):
         self.hist, self.tau, self.ny = hist, tau, ny
         self.out, self.u_of_t = out, u_of_t
         self.nd = nd = tau.size
-        self.min_tau = float(tau.min()) if nd else np.inf
+        # channel timing laws (`timed.SystemTiming`), or None: constant
+        self.timing = timing
+        self.min_tau = (timing.min_delay if timing is not None else
+                        float(tau.min()) if nd else np.inf)
         self.neutral = neutral
         self.atol, self.rtol, self.norm, self.fixed = atol, rtol, norm, fixed
         self.zsel = hist.representatives
@@ -77,13 +80,13 @@ class StepReads:
         # channels: for a few, numpy's binary search is as cheap), kept
         # valid when old pieces are dropped
         t0 = hist.t_end
-        self.idx = hist.cursor(t0 - tau) if nd >= 64 or (
-            nd and hist.compiled) else None
+        self.idx = hist.cursor(t0 - tau) if timing is None and (
+            nd >= 64 or (nd and hist.compiled)) else None
         self.dropped = hist.shifted
         # compiled stage reads whose last row is the step end leave the
         # cursors of the step end in `cur_next`
         self.use_next = self.idx is not None and hist.compiled and \
-            not neutral
+            not neutral and timing is None
         self.cur_next = np.empty(nd, dtype=np.int64) if self.use_next \
             else None
         self.next_dropped = self.dropped
@@ -127,6 +130,8 @@ class StepReads:
         t = np.asarray(t, dtype=float)
         c = np.asarray(c, dtype=float)
         shift = (0.5 - c) * 1e-9 * max(h, 1e-300)
+        if self.timing is not None:
+            return self._lookup_timed(t, shift)
         start = self.cursor_now()
         if start is not None and (hist.compiled or (t.ndim == 1
                                                     and rows_sorted)):
@@ -135,6 +140,29 @@ class StepReads:
             return rows if t.ndim else rows[0]
         s = t[..., None] - tau
         return hist(s, s + shift[..., None], start=start)
+
+    def _lookup_timed(self, t, shift):
+        """Delayed values at times t through the channels' timing laws:
+        w_k = g_k(t) z_k(s_k(t)), the piece chosen by a binary search at
+        the earliest read (read times may jump backwards at events)."""
+        hist = self.hist
+        tt = np.atleast_1d(t)
+        sh = np.broadcast_to(np.atleast_1d(shift), tt.shape)
+        S, G = self.timing.read(tt, tt + sh)
+        SI = S + sh[:, None]
+        start = hist.cursor(SI.min(axis=0))
+        if hist.compiled:
+            W = hist.read_at(S, SI, self._all_chans(), start)
+        else:
+            W = hist(S, SI, start=start)
+        if G is not None:
+            W = W * G
+        return W if t.ndim else W[0]
+
+    def _all_chans(self):
+        if getattr(self, "_chans", None) is None:
+            self._chans = np.arange(self.nd)
+        return self._chans
 
     def lookup_at(self, t):
         """The delayed values at time t (the current step's start)."""

@@ -127,6 +127,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
               x0, timepts, *, rtol, atol, max_step, fixed_step,
               breakpoints, max_steps, max_abs, first_step=None,
               neutral=True, track_jumps=False, error_norm="max",
+              timing=None,
               entry_map=None, state_output_map=None, state_blocks=None,
               method="auto", jacobian=None, linear_jacobian=None,
               progress=False):
@@ -158,6 +159,9 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         Find the jumps of z on the way (at t0 and at each breakpoint) and
         land on their arrival times t + tau_k (neutral systems, where jumps
         do not smooth out).
+    timing : timed.SystemTiming, optional
+        The channels' timing laws (w_k = g_k(t) z_k(s_k(t))); their events
+        must be among `breakpoints`.  No kink sub-steps then.
     entry_map : scipy.sparse matrix (nd, nx), optional
         z = entry_map @ x (declared by the system, checked at t0): the
         channel pieces are then the states' dense output mapped, exactly,
@@ -187,7 +191,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     t0, t_end = float(timepts[0]), float(timepts[-1])
     tau = np.asarray(delays, dtype=float)
     nd = tau.size
-    min_tau = float(tau.min()) if nd else np.inf
+    min_tau = (timing.min_delay if timing is not None else
+               float(tau.min()) if nd else np.inf)
     x = np.array(x0, dtype=float)
     m_total = len(timepts)
     # column-major: each output time's states are written contiguously
@@ -203,7 +208,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
 
     # first output and first stage
     reads = StepReads(hist, tau, ny, out, u_of_t, neutral=neutral, Cz=None,
-                      atol=atol, rtol=rtol, norm=norm, fixed=fixed)
+                      atol=atol, rtol=rtol, norm=norm, fixed=fixed,
+                      timing=timing)
     lookup = reads.lookup
     w = lookup(t0, 0.0, 1.0)
     k1, yz = rhs_out(t0, x, u_of_t(t0), w)
@@ -263,7 +269,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         check_blocks(core_rhs, t0, x, w, sb_, cb_, first_mismatch,
                      tblocks if Cz is not None else np.unique(sb_))
         nfev += 7
-    if state_blocks is not None and Cz is not None:
+    if state_blocks is not None and Cz is not None and timing is None:
         def read_sub(s_, si_, chans):
             idx = reads.cursor_now()
             return hist.read_at(s_, si_, chans,
@@ -340,7 +346,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     def push_jumps(tb, z_left, z_right):
         if track_jumps and nd:
             jtol = atol + rtol * np.maximum(np.abs(z_left), np.abs(z_right))
-            for b in tb + tau[np.abs(z_right - z_left) > jtol]:
+            arrive = tb + tau if timing is None else timing.arrival(tb)
+            for b in arrive[np.abs(z_right - z_left) > jtol]:
                 if b < t_end - end_tol:
                     heapq.heappush(pending, float(b))
                 elif b <= t_end + end_tol:

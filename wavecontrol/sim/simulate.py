@@ -14,6 +14,7 @@ from .evaluator import check_sizes, core_evaluator
 from .history import ChannelHistory
 from .discrete import step_discrete
 from .integrator import integrate, propagate_breakpoints
+from .timed import SystemTiming, propagate_timed
 from .method import METHOD_NAMES
 from .problem import (_checked, _fit_pieces, _process_history,
                       _process_inputs, _process_timepts)
@@ -263,6 +264,10 @@ def simulate(sys: Any, timepts: ArrayLike, inputs: Any = 0,
     T = _process_timepts(timepts, sys)
     nu, ny, nx, nd = sys.ninputs, sys.noutputs, sys.nstates, sys.nchannels
     tau = np.asarray(sys.delays, dtype=float)
+    timing = None
+    if getattr(sys, "timing", None) is not None:
+        timing = SystemTiming(tau, sys.timing, float(T[0]), float(T[-1]),
+                              names=lambda k: _channel_name(sys, k))
     u_of_t, U = _process_inputs(inputs, T, nu, sys.name)
     phi, hconst, x0 = _process_history(history, initial_state, T[0], nx)
     rhs_out, out = core_evaluator(sys.core, params)
@@ -317,18 +322,21 @@ def simulate(sys: Any, timepts: ArrayLike, inputs: Any = 0,
             rhs_out, nx, ny, tau.astype(int), zh, u_seq, x0, T, max_abs)
         Tout = T[:X.shape[1]]
     else:
+        tmin = timing.min_delay if timing is not None else (
+            float(tau.min()) if nd else np.inf)
         if fixed_step is not None:
             fixed_step = positive_float(fixed_step, "fixed_step")
-            if nd and fixed_step > tau.min() * (1 + 1e-12) and (
+            if nd and fixed_step > tmin * (1 + 1e-12) and (
                     neutral or sys.state_blocks is not None):
                 why = "a neutral system (channel entries that depend on " \
                     "delayed values)" if neutral else "a system with " \
                     "state_blocks (kink sub-steps)"
                 raise ValueError(
                     f"fixed_step = {fixed_step:g} exceeds the smallest delay "
-                    f"{tau.min():g}: {why} needs steps no longer than every "
+                    f"{tmin:g}: {why} needs steps no longer than every "
                     "delay")
-        tmax = float(tau.max()) if nd else 0.0
+        tmax = timing.max_delay if timing is not None else (
+            float(tau.max()) if nd else 0.0)
         hist = ChannelHistory(nd, 4, capacity=64, keep=tmax * (1 + 1e-9),
                               shared=sys.shared_entries)
         if nd:
@@ -342,18 +350,25 @@ def simulate(sys: Any, timepts: ArrayLike, inputs: Any = 0,
                                            tol=min(rtol, 1e-8) * 1e-2)
                 for j, cf in enumerate(coefs):
                     hist.append(edges[j], edges[j + 1], cf)
-        if breakpoints == "auto" and nd:
+        if breakpoints == "auto" and nd and timing is not None:
+            bps = propagate_timed(t0, float(T[-1]), timing, max_level=5,
+                                  max_count=max_breakpoints)
+        elif breakpoints == "auto" and nd:
             bps = propagate_breakpoints(t0, float(T[-1]), tau,
                                         neutral=False, max_level=5,
                                         max_count=max_breakpoints)
         else:
             bps = np.empty(0)
+        if timing is not None and timing.events.size:
+            # the laws' jumps (samples, switches) are always landed on
+            bps = np.union1d(bps, timing.events)
         res = integrate(rhs_out, out, nx, ny, tau, hist, u_of_t, x0, T,
                         rtol=rtol, atol=atol, max_step=max_step,
                         fixed_step=fixed_step, breakpoints=bps,
                         max_steps=max_steps, max_abs=max_abs,
                         first_step=first_step, neutral=neutral,
                         track_jumps=neutral and breakpoints == "auto",
+                        timing=timing,
                         error_norm=error_norm, entry_map=sys.entry_map,
                         state_output_map=sys.state_output_map,
                         state_blocks=sys.state_blocks, method=method,
@@ -373,3 +388,8 @@ def simulate(sys: Any, timepts: ArrayLike, inputs: Any = 0,
         + sys.name, sysname=sys.name, params=params, success=success,
         message=message, return_x=return_x, squeeze=squeeze,
         transpose=transpose, plot_inputs=nu > 0)
+
+
+def _channel_name(sys, k: int) -> str:
+    """Channel k of `sys` for messages: its number and entry signal."""
+    return f"channel {k} of '{sys.name}'"

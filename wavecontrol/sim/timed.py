@@ -1,0 +1,140 @@
+"""The timing laws of a system's channels, drawn for one run.
+
+`SystemTiming` gathers the channels of a system by law (`core.timing`),
+realises each law once on [t0, t_end] and answers, for all channels at
+once, what the step reads need: the read times s_k(t) and gains g_k(t) of
+rows of times (constant channels: t - tau_k and 1), the times where they
+jump, and where a breakpoint arrives.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["SystemTiming", "propagate_timed"]
+
+
+class SystemTiming:
+    """The channels' timing for one run.
+
+    Parameters
+    ----------
+    tau : ndarray (nd,)
+        The system's delays (constant channels; bounds of timed ones).
+    timing : tuple
+        Per channel a `TimedChannel` or None (`DelaySystem.timing`).
+    t0, t_end : float
+        The run.
+    names : callable, optional
+        k -> a description of channel k for messages.
+    """
+
+    def __init__(self, tau, timing, t0, t_end, names=None):
+        nd = tau.size
+        self.nd = nd
+        self.tau = np.asarray(tau, dtype=float)
+        self.where = names or (lambda k: f"channel {k}")
+        groups: dict[int, list] = {}
+        for k, tc in enumerate(timing):
+            if tc is None:
+                continue
+            g = groups.setdefault(id(tc.law), [tc.law, [], []])
+            g[1].append(k)
+            g[2].append(tc.index)
+        self.const = np.array([k for k, tc in enumerate(timing)
+                               if tc is None], dtype=np.int64)
+        self.groups = []
+        self.max_age = self.tau.copy()
+        self.min_age = self.tau.copy()
+        events = []
+        self.has_gain = False
+        self.jumps_back = False
+        for law, chans, idx in groups.values():
+            real = law.realise(t0, t_end)
+            chans = np.array(chans, dtype=np.int64)
+            idx = np.array(idx, dtype=np.int64)
+            whole = idx.size == law.size and np.array_equal(
+                idx, np.arange(law.size))
+            real.where = (lambda j, chans=chans: self.where(int(chans[j])))
+            self.groups.append((real, chans, None if whole else idx))
+            self.max_age[chans] = real.max_age[idx]
+            self.min_age[chans] = real.min_age[idx]
+            events.append(real.events)
+            self.has_gain |= bool(real.has_gain)
+            self.jumps_back |= bool(real.jumps_back)
+        self.events = np.unique(np.concatenate(events)) if events else \
+            np.empty(0)
+        self.all_one = len(self.groups) == 1 and self.const.size == 0 and \
+            self.groups[0][2] is None and np.array_equal(
+                self.groups[0][1], np.arange(nd))
+
+    @property
+    def min_delay(self) -> float:
+        return float(self.min_age.min()) if self.nd else np.inf
+
+    @property
+    def max_delay(self) -> float:
+        return float(self.max_age.max()) if self.nd else 0.0
+
+    def read(self, t, ti):
+        """(S, G) at times t (m,) with index times ti (m,): read times
+        (m, nd), gains (m, nd) or None."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        ti = np.atleast_1d(np.asarray(ti, dtype=float))
+        if self.all_one:
+            S, G = self.groups[0][0].read(t, ti)
+            return np.ascontiguousarray(S), G
+        S = np.empty((t.size, self.nd))
+        G = np.ones((t.size, self.nd)) if self.has_gain else None
+        if self.const.size:
+            S[:, self.const] = t[:, None] - self.tau[self.const]
+        for real, chans, idx in self.groups:
+            s, g = real.read(t, ti)
+            if idx is not None:
+                s = s[:, idx]
+                g = None if g is None else g[:, idx]
+            S[:, chans] = s
+            if g is not None:
+                assert G is not None
+                G[:, chans] = g
+        return S, G
+
+    def arrival(self, b: float) -> np.ndarray:
+        """Per channel, the first time > b at which it reads b."""
+        out = b + self.tau
+        for real, chans, idx in self.groups:
+            a = real.arrival(b)
+            out[chans] = a if idx is None else a[idx]
+        return out
+
+    def distinct(self) -> int:
+        """Number of channels whose arrivals may differ (timed channels
+        plus distinct constant delays)."""
+        return int(np.unique(self.tau[self.const]).size + self.nd
+                   - self.const.size)
+
+
+def propagate_timed(t0: float, t_end: float, timing: SystemTiming, *,
+                    max_level: int, max_count: int) -> np.ndarray:
+    """Breakpoints t0 -> arrivals -> arrivals of those ..., levels up to
+    `max_level` while their total stays within `max_count` (whole levels
+    only), as `integrator.propagate_breakpoints` for constant delays."""
+    if timing.distinct() > max_count:
+        return np.empty(0)
+    out: list[float] = []
+    level = {float(t0)}
+    tol = 1e-12 * max(1.0, abs(t_end))
+    for _ in range(max_level):
+        nxt = set()
+        for b in level:
+            a = timing.arrival(b)
+            nxt.update(float(v) for v in a[np.isfinite(a) & (a <= t_end)])
+        if not nxt or len(out) + len(nxt) > max_count:
+            break
+        out.extend(nxt)
+        level = nxt
+    if not out:
+        return np.empty(0)
+    bp = np.unique(np.array(out))
+    keep = np.concatenate([[True], np.diff(bp) > tol])
+    return bp[keep]
