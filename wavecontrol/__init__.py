@@ -18,6 +18,9 @@ subpackages are the layers, bottom up; imports point downward only:
 
 from .core import DelaySystem, delay, interconnect
 from .core import feedback, parallel, series
+from .core import (ChannelTiming, GilbertElliott, PiecewiseDelay,
+                   SampledChannel, TimedChannel, VaryingDelay,
+                   piecewise_delay, sampled, varying_delay)
 from .sim import RestHistory, rest_history, simulate
 from .sim import LongRunWarning, StiffnessWarning
 from .sim import (default_timepts, forced_response, impulse_response,
@@ -58,6 +61,9 @@ __all__ = [
     # core
     "DelaySystem", "delay", "interconnect",
     "feedback", "series", "parallel",
+    "varying_delay", "piecewise_delay", "sampled", "GilbertElliott",
+    "ChannelTiming", "VaryingDelay", "PiecewiseDelay", "SampledChannel",
+    "TimedChannel",
     # numerics
     "simulate", "StiffnessWarning", "LongRunWarning",
     "step_response", "impulse_response", "initial_response",

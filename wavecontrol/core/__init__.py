@@ -5,6 +5,11 @@ operators ``*``, ``+``, ``-`` of `DelaySystem`)."""
 
 from .delaysys import (DelaySystem, delay, feedback, interconnect, parallel,
                        series)
+from .timing import (ChannelTiming, GilbertElliott, PiecewiseDelay,
+                     SampledChannel, TimedChannel, VaryingDelay,
+                     piecewise_delay, sampled, varying_delay)
 
 __all__ = ["DelaySystem", "delay", "interconnect", "feedback", "series",
-           "parallel"]
+           "parallel", "ChannelTiming", "GilbertElliott", "PiecewiseDelay",
+           "SampledChannel", "TimedChannel", "VaryingDelay",
+           "piecewise_delay", "sampled", "varying_delay"]

@@ -113,6 +113,11 @@ class ChannelTiming:
     def realise(self, t0: float, t_end: float) -> "Realised":
         raise NotImplementedError
 
+    def delay_at(self, t: float) -> np.ndarray:
+        """The delay of each channel at time t (the nominal one where it
+        depends on the run's draws)."""
+        return self.bound
+
     def __repr__(self) -> str:
         lo, hi = float(self.min_delay.min()), float(self.max_delay.max())
         return (f"<{type(self).__name__}: {self.size} channel"
@@ -257,6 +262,9 @@ class VaryingDelay(ChannelTiming):
                     "one per channel: give max_delay one value per channel)")
             rows.append(np.broadcast_to(v, (self.size,)))
         return np.array(rows).reshape(m, self.size)
+
+    def delay_at(self, t):
+        return self.values([float(t)])[0].copy()
 
     def values(self, t) -> np.ndarray:
         """tau at times t (m,), shape (m, size)."""
@@ -409,6 +417,10 @@ class PiecewiseDelay(ChannelTiming):
         self.size = D.shape[1]
         self.min_delay = D.min(axis=0)
         self.max_delay = D.max(axis=0)
+
+    def delay_at(self, t):
+        j = max(int(np.searchsorted(self.times, t, side="right")) - 1, 0)
+        return self.delays[j].copy()
 
     def realise(self, t0, t_end):
         return _RealisedPiecewise(self, float(t0), float(t_end))
@@ -574,6 +586,9 @@ class SampledChannel(ChannelTiming):
     @property
     def bound(self):
         return np.full(self.size, self.delay + self.jitter + self.period)
+
+    def delay_at(self, t):
+        return np.full(self.size, self.delay)
 
     @property
     def lossy(self) -> bool:

@@ -529,6 +529,8 @@ def _lft_data(sys, *, who="sys", xeq=None, ueq=None, params=None, t=0):
         _ignored(who, sys, xeq, ueq, params)
         return sys._blocks()    # a linear system is its own linearisation
     if _is_delay_system(sys):
+        if getattr(sys, "timing", None) is not None:
+            sys._refuse_timing(f"a linear analysis of {who}")
         core = sys.core
         if isinstance(core, ct.StateSpace):
             _ignored(who, sys, xeq, ueq, params)

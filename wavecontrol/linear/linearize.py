@@ -18,6 +18,7 @@ import numpy as np
 import control as ct
 from control.nlsys import OperatingPoint
 
+from ..core.delaysys import DelaySystem
 from .lft import (_call, _check_kwargs, _is_delay_system, _linearize_core,
                   _linearized_name, _solve_channels, _SingularChannels,
                   _vector)
@@ -256,4 +257,8 @@ def linearize(sys: Any, xeq: ArrayLike, ueq: ArrayLike | None = None,
         return lin
     if name is None:
         name = _linearized_name(sys)
+    if getattr(sys, "timing", None) is not None:
+        # the channels keep their timing laws: a linear core whose
+        # frequency-domain analyses are refused (they need constant delays)
+        return DelaySystem(lin, sys.channel_delays, name=name)
     return LinearDelaySystem(lin, np.asarray(sys.delays, float), name=name)

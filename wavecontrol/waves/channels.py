@@ -24,6 +24,7 @@ import numpy as np
 import control as ct
 
 from ..core.delaysys import DelaySystem, check_delays, delay, interconnect
+from ..core.timing import ChannelTiming, VaryingDelay
 from .transforms import (REFLECTING_FORMS, WAVE_FORMS, check_gain_matrix,
                     check_positive)
 
@@ -54,7 +55,11 @@ class WaveChannel(DelaySystem):
     b : float or None
         Wave impedance ('scattering' only).
     T12, T21 : ndarray
-        Delays of the two lines, one per wave component (p,).
+        Delays of the two lines, one per wave component (p,); the bound of
+        a line with a timing law (the law is in `timing`).
+    correction : bool
+        Whether waves received through a time-varying delay are scaled by
+        sqrt(1 - tau') (the passivity-preserving correction).
     n1, n2, p : int
         Coupling outputs of node 1 and node 2, wave components.
     reflecting : bool
@@ -115,6 +120,24 @@ class WaveChannel(DelaySystem):
                 + (", reflecting (neutral)" if self.reflecting else "") + ">")
 
 
+def _line_law(T, name: str, p: int, correction: bool):
+    """(bounds (p,), law) of a line given a timing law, else None."""
+    if callable(T) and not isinstance(T, ChannelTiming):
+        raise TypeError(f"wave_channel: {name} is a function; give a "
+                        f"time-varying delay as wavecontrol.varying_delay("
+                        f"tau, max_delay=...) (its bound sets the history)")
+    if not isinstance(T, ChannelTiming):
+        return None
+    if T.size not in (1, p):
+        raise ValueError(f"wave_channel: the timing law of {name} spans "
+                         f"{T.size} channels; give one of one channel or one "
+                         f"per wave component (p = {p})")
+    if correction and isinstance(T, VaryingDelay) and not T.correction:
+        T = T.with_correction(True)
+    b = np.asarray(T.bound, dtype=float)
+    return (np.full(p, b[0]) if T.size == 1 else b.copy()), T
+
+
 def _check_line_delays(T, name: str, p: int) -> np.ndarray:
     if T is None:
         raise TypeError(f"wave_channel: {name} is required (the delay of that "
@@ -138,6 +161,7 @@ def _check_line_delays(T, name: str, p: int) -> np.ndarray:
 def wave_channel(form: str, G12: Any, G21: Any, k12: float | None = None,
                  k21: float | None = None, T12: ArrayLike | None = None,
                  T21: ArrayLike | None = None, *, b: float | None = None,
+                 correction: bool = False,
                  name: str = "channel") -> WaveChannel:
     """A delayed wave-variable channel between node 1 and node 2.
 
@@ -169,9 +193,18 @@ def wave_channel(form: str, G12: Any, G21: Any, k12: float | None = None,
         Delays (s) of the line from node 1 to node 2 and back: finite,
         >= 0, one value or one per wave component.  A zero delay is a
         direct connection; a reflecting form needs ``T12 + T21 > 0`` in
-        every component.
+        every component.  Or a timing law of one channel or one per
+        component (`wavecontrol.varying_delay`, `piecewise_delay`,
+        `sampled`): a time-varying, switched or sampled, lossy line.
     b : float, optional
         Wave impedance > 0, 'scattering' only.
+    correction : bool, optional
+        Scale each wave received through a time-varying delay
+        (`varying_delay`) by sqrt(1 - tau'(t)): with it the channel stays
+        passive (its stored energy is the energy in transit, >= 0) under
+        any delay with tau' < 1; without it a growing delay makes energy.
+        Default False (the paper's channels); refused when no line has a
+        time-varying delay.
     name : str, optional
         Name of the channel (default 'channel').
 
@@ -260,8 +293,19 @@ def wave_channel(form: str, G12: Any, G21: Any, k12: float | None = None,
         k12 = check_positive(k12, "k12", " (wave gain of node 2)")
         k21 = check_positive(k21, "k21", " (wave gain of node 1)")
         g1, g2 = k21, k12
-    T12 = _check_line_delays(T12, "T12", p)
-    T21 = _check_line_delays(T21, "T21", p)
+    if not isinstance(correction, (bool, np.bool_)):
+        raise TypeError(f"wave_channel: correction must be True or False; "
+                        f"got {correction!r}")
+    law12 = _line_law(T12, "T12", p, bool(correction))
+    law21 = _line_law(T21, "T21", p, bool(correction))
+    if correction and not any(lw is not None and isinstance(
+            lw[1], VaryingDelay) for lw in (law12, law21)):
+        raise ValueError("wave_channel: correction scales the waves received "
+                         "through a time-varying delay, and neither T12 nor "
+                         "T21 is one (give wavecontrol.varying_delay(...)), "
+                         "or drop correction")
+    T12 = law12[0] if law12 else _check_line_delays(T12, "T12", p)
+    T21 = law21[0] if law21 else _check_line_delays(T21, "T21", p)
     reflecting = form in REFLECTING_FORMS
     if reflecting and np.any(T12 + T21 == 0):
         j = np.flatnonzero(T12 + T21 == 0).tolist()
@@ -279,10 +323,10 @@ def wave_channel(form: str, G12: Any, G21: Any, k12: float | None = None,
     side2 = factory(G12, g2, name="side2",
                     inputs=_lab("x2", n2) + _lab("u12", p),
                     outputs=_lab("tau12", p) + _lab("v21", p))
-    line12 = delay(T12, inputs=_lab("v12", p), outputs=_lab("u12", p),
-                   name="line12")
-    line21 = delay(T21, inputs=_lab("v21", p), outputs=_lab("u21", p),
-                   name="line21")
+    line12 = delay(law12[1] if law12 else T12, inputs=_lab("v12", p),
+                   outputs=_lab("u12", p), name="line12")
+    line21 = delay(law21[1] if law21 else T21, inputs=_lab("v21", p),
+                   outputs=_lab("u21", p), name="line21")
     ins = _lab("x1", n1) + _lab("x2", n2)
     outs = [s for base in ("tau21", "tau12") + WAVE_SIGNALS
             for s in _lab(base, p)]
@@ -303,11 +347,12 @@ def wave_channel(form: str, G12: Any, G21: Any, k12: float | None = None,
                 k21=None if form == "scattering" else k21,
                 b=b if form == "scattering" else None, T12=T12, T21=T21,
                 n1=n1, n2=n2, p=p, reflecting=reflecting, weights=weights,
+                correction=bool(correction),
                 line12=np.flatnonzero(T12 > 0),
                 line21=np.flatnonzero(T21 > 0))
     for arr in (G12, G21, T12, T21):
         arr.setflags(write=False)
-    return WaveChannel(core, ds.delays, name=name, info=info)
+    return WaveChannel(core, ds.channel_delays, name=name, info=info)
 
 
 # ---------------------------------------------------------------------------
@@ -561,4 +606,4 @@ def couple(sys1: Any, sys2: Any, channel: WaveChannel, *,
         order = ("tau21", "tau12") + WAVE_SIGNALS
         info["wave_labels"] = {base: labs[i * p:(i + 1) * p]
                                for i, base in enumerate(order)}
-    return CoupledSystem(ds.core, ds.delays, name=ds.name, info=info)
+    return CoupledSystem(ds.core, ds.channel_delays, name=ds.name, info=info)

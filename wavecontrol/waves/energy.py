@@ -145,7 +145,13 @@ def _line_energy(sys: CoupledSystem, zfun, t0: float) -> float:
     off = sys.channel_offset
     ch = sys.channel
     m = ch.nchannels
-    tau = np.asarray(sys.delays[off:off + m], dtype=float)
+    tau = np.asarray(sys.delays[off:off + m], dtype=float).copy()
+    timing = sys.timing
+    for k in range(m):
+        tc = None if timing is None else timing[off + k]
+        if tc is not None:
+            # a timed line holds what was sent over its delay at t0
+            tau[k] = tc.law.delay_at(t0)[tc.index]
     nodes, weights = np.polynomial.legendre.leggauss(16)
     total = 0.0
     for k in range(m):
