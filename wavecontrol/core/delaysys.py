@@ -637,6 +637,10 @@ def delay(T: Any, inputs: int | str | list[str] = 1,
     elif max_delay is not None or min_delay is not None:
         raise ValueError("max_delay and min_delay bound a time-varying "
                          "delay T(t): give T as a callable, or drop them")
+    if isinstance(T, TimedChannel):
+        # one channel of a law (a network link): every signal reads it
+        core = _delay_core(n, np.arange(n), in_labels, out_labels, name, {})
+        return DelaySystem(core, [T] * n)
     if isinstance(T, ChannelTiming):
         if dt is not None:
             raise ValueError("a timing law needs a continuous-time delay "

@@ -39,7 +39,9 @@ def _block_diagram(net) -> DelaySystem:
     lab = net._labels
     for k in range(net.nlinks):
         j, i = int(net.link_src[k]), int(net.link_dst[k])
-        _add_term(sysl, conns, terms[i], j, float(net.link_delays[k]),
+        T = float(net.link_delays[k]) if net.link_timing is None or \
+            net.link_timing[k] is None else net.link_timing[k]
+        _add_term(sysl, conns, terms[i], j, T,
                   net.link_gains[k], f"d{lab[j]}_{lab[i]}", m, dtkw)
     for q, ls in enumerate(net._leaders):
         if ls.kind == "sys":
@@ -94,7 +96,7 @@ def _block_diagram(net) -> DelaySystem:
                                        for ls in net._leaders):
         # linear nodes, leaders as signal sources: an affine core, which
         # the linear analyses linearise without an operating point
-        sys = DelaySystem(sys.core, sys.delays, linear_core=True)
+        sys = DelaySystem(sys.core, sys.channel_delays, linear_core=True)
     return sys
 
 
@@ -102,7 +104,7 @@ def _add_term(sysl, conns, terms_i, sender, T, K, name, m, dtkw):
     """Add to `terms_i` (a receiver's incoming terms) the signal of block
     `sender` with gain K: through a new delay block `name` when T > 0,
     else directly."""
-    if T > 0:
+    if not isinstance(T, float) or T > 0:
         pos = len(sysl)
         sysl.append(delay(T, inputs=m, name=name, **dtkw))
         for c in range(m):

@@ -51,6 +51,7 @@ from .nodes import (_check_node_model, _default_node, _group_nodes,
                     _parse_models, _time_base)
 from .specs import (Leader, Link, _apply_scale, _check_symmetric_claim,
                     _draw_uniform, _infer_m, _parse_delays, _parse_gains,
+                    _split_link_timing,
                     _parse_leaders)
 from .structure import check_structure as _check_structure
 from .vectorised import _vectorised_core
@@ -128,7 +129,11 @@ class Network:
         T_ji: one value, ``{(j, i): T_ji}`` for every link, one per link in
         link order, or ``("uniform", low, high, seed)`` (integers in
         [low, high] in discrete time).  Seconds, or samples in discrete
-        time.  Default 0 (no delay: direct connections).
+        time.  Default 0 (no delay: direct connections).  In continuous
+        time a value may be a timing law (`wavecontrol.varying_delay`,
+        `piecewise_delay`, `sampled`); a law spanning one channel per link
+        (in link order) gives every link its own, one of one channel is
+        shared by all links (one realisation: the same losses).
     leaders : Leader or sequence of Leader, optional
         Leaders x0 with links gamma_i K_0i to chosen followers.
     scale : None, "average", dict or array_like, optional
@@ -169,6 +174,10 @@ class Network:
         Node indices of each link's sender and receiver.
     link_gains : ndarray, shape (nlinks, m, m)
     link_delays : ndarray, shape (nlinks,)
+        Constant delays; a timed link's bound.
+    link_timing : tuple or None
+        Per link its `TimedChannel` or None (constant); None when every
+        delay is constant.
     output_labels, state_labels : list of str
         Labels of the network system (outputs ``x1``, ``x2``, ... for the
         default node model; ``x1[0]``, ... for m > 1).
@@ -237,6 +246,8 @@ class Network:
 
         # -- gains and delays --
         self.link_gains = _parse_gains(gain, gain_factor, links, m)
+        delays, self.link_timing = _split_link_timing(
+            delays, L, "delays", self._discrete, links)
         self.link_delays = _parse_delays(delays, L, "delays", self._discrete,
                                          links)
         self._leaders = _parse_leaders(leaders, self._index, m, dt)

@@ -10,6 +10,8 @@ from dataclasses import dataclass
 from typing import Any, Callable, Hashable, Mapping, Sequence
 
 import numpy as np
+
+from ..core.timing import ChannelTiming, TimedChannel
 import control as ct
 
 from ..core.delaysys import DelaySystem, _as_iosystem
@@ -189,6 +191,56 @@ def _draw_uniform(lo, hi, size, seed, disc, what):
                              f"[{lo:g}, {hi:g}]")
         return rng.integers(a, b + 1, size=size).astype(float)
     return rng.uniform(lo, hi, size=size)
+
+
+def _split_link_timing(spec, L, what, disc, links):
+    """(spec with numbers in place of timing laws, per-link timing tuple
+    or None): a law spanning one channel (shared by every link) or one per
+    link, or a dict / sequence whose values may be laws or numbers."""
+    def entry(v, k, name):
+        if isinstance(v, TimedChannel):
+            return float(v), v
+        if isinstance(v, ChannelTiming):
+            if v.size != 1:
+                raise ValueError(f"{what}: the timing law of {name} spans "
+                                 f"{v.size} channels; give a law of one "
+                                 "channel per link")
+            return float(v.bound[0]), TimedChannel(v, 0)
+        return v, None
+    if isinstance(spec, ChannelTiming):
+        if spec.size not in (1, L):
+            raise ValueError(f"{what}: the timing law spans {spec.size} "
+                             f"channels for {L} links; give a law of one "
+                             "channel (shared) or one per link, in link "
+                             "order")
+        timing = tuple(TimedChannel(spec, 0 if spec.size == 1 else k)
+                       for k in range(L))
+        vals = np.array([float(t) for t in timing])
+    elif isinstance(spec, Mapping) and any(isinstance(
+            v, (ChannelTiming, TimedChannel)) for v in spec.values()):
+        vals, tim = {}, {}
+        for key, v in spec.items():
+            vals[key], tim[key] = entry(v, None, f"link {key!r}")
+        vals = _parse_delays(vals, L, what, disc, links)
+        timing = [None] * L
+        for key, tc in tim.items():
+            timing[links.find(key, what)] = tc
+        timing = tuple(timing)
+    elif isinstance(spec, (list, tuple)) and not (
+            spec and isinstance(spec[0], str)) and any(isinstance(
+                v, (ChannelTiming, TimedChannel)) for v in spec):
+        if len(spec) != L:
+            raise ValueError(f"{what} has {len(spec)} entries; expected one "
+                             f"per link ({L}, in link order)")
+        pairs = [entry(v, k, links.name(k)) for k, v in enumerate(spec)]
+        vals = np.array([float(a) for a, _ in pairs])
+        timing = tuple(tc for _, tc in pairs)
+    else:
+        return spec, None
+    if disc:
+        raise ValueError(f"{what}: timing laws need a continuous-time "
+                         "network (a discrete one counts whole samples)")
+    return vals, timing
 
 
 def _parse_delays(spec, L, what, disc, links, keys=None):

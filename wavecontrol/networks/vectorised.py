@@ -18,11 +18,14 @@ from .nodes import _NodeGroup
 __all__: list[str] = []
 
 
-def _vectorised_core(net):
+def _vectorised_core(net, mode_gains=None, mode_index=None):
     """The `Network` `net` as one vectorised core (see `Network.vectorised`).
 
     Returns ``(system, info)``, `info` a dict with the channel coupling
-    ``Kw``, the direct coupling ``Ky`` and the node ``groups``.
+    ``Kw``, the direct coupling ``Ky`` and the node ``groups``.  With
+    `mode_gains` (a list of link-gain arrays like ``net.link_gains``) and
+    `mode_index` (t -> index into it), the coupling switches: the core of
+    a `SwitchingNetwork` on the union of its modes' links.
     """
     n, m = net.n, net.m
     src, dst = net.link_src, net.link_dst
@@ -74,25 +77,16 @@ def _vectorised_core(net):
     delays_all = np.concatenate([ch_delay, np.asarray(lch_delay, float)])
     if net._discrete:
         delays_all = np.round(delays_all)
+    if net.link_timing is not None:
+        # timed links: each component of link k reads through its law
+        lt = net.link_timing
+        delays_all = [lt[k] if lt[k] is not None else float(T[k])
+                      for k in dl for _ in range(m)] + \
+            [float(v) for v in lch_delay]
     # Kw: (n m, nch)
     a_i, c_i = np.meshgrid(cdx, cdx, indexing="ij")
     a_i, c_i = a_i.ravel(), c_i.ravel()
-    rows = (dst[dl][:, None] * m + a_i).reshape(-1)
-    cols = (np.arange(dl.size)[:, None] * m + c_i).reshape(-1)
-    vals = K[dl][:, a_i, c_i].reshape(-1)
-    rows = np.concatenate([rows, np.asarray(lch_rows, np.int64)])
-    cols = np.concatenate([cols, np.asarray(lch_cols, np.int64)])
-    vals = np.concatenate([vals, np.asarray(lch_vals, float)])
-    Kw = sp.csr_matrix((vals, (rows, cols)), shape=(n * m, nch))
-    Kw.eliminate_zeros()
-    # Ky: direct (zero-delay) links and the -sum K self terms
     zl = np.flatnonzero(T == 0)
-    r_d = (dst[zl][:, None] * m + a_i).reshape(-1)
-    c_d = (src[zl][:, None] * m + c_i).reshape(-1)
-    v_d = K[zl][:, a_i, c_i].reshape(-1)
-    r_s = (dst[:, None] * m + a_i).reshape(-1)
-    c_s = (dst[:, None] * m + c_i).reshape(-1)
-    v_s = -K[:, a_i, c_i].reshape(-1)
     extra_r, extra_c, extra_v = [], [], []
     Kly_r, Kly_c, Kly_v = [], [], []
     for ls in net._leaders:
@@ -107,13 +101,45 @@ def _vectorised_core(net):
                 Kly_v.append(G[a_i, c_i])
     cat = (lambda parts, dt_: np.concatenate(parts) if parts else
            np.empty(0, dt_))
-    Ky = sp.csr_matrix(
-        (np.concatenate([v_d, v_s, cat(extra_v, float)]),
-         (np.concatenate([r_d, r_s, cat(extra_r, np.int64)]),
-          np.concatenate([c_d, c_s, cat(extra_c, np.int64)]))),
-        shape=(n * m, n * m))
-    Ky.sum_duplicates()
-    Ky.eliminate_zeros()
+
+    def matrices(K):
+        """(Kw, Ky, diagonal of Ky or None) for link gains K."""
+        rows = (dst[dl][:, None] * m + a_i).reshape(-1)
+        cols = (np.arange(dl.size)[:, None] * m + c_i).reshape(-1)
+        vals = K[dl][:, a_i, c_i].reshape(-1)
+        rows = np.concatenate([rows, np.asarray(lch_rows, np.int64)])
+        cols = np.concatenate([cols, np.asarray(lch_cols, np.int64)])
+        vals = np.concatenate([vals, np.asarray(lch_vals, float)])
+        Kw = sp.csr_matrix((vals, (rows, cols)), shape=(n * m, nch))
+        Kw.eliminate_zeros()
+        # Ky: direct (zero-delay) links and the -sum K self terms
+        r_d = (dst[zl][:, None] * m + a_i).reshape(-1)
+        c_d = (src[zl][:, None] * m + c_i).reshape(-1)
+        v_d = K[zl][:, a_i, c_i].reshape(-1)
+        r_s = (dst[:, None] * m + a_i).reshape(-1)
+        c_s = (dst[:, None] * m + c_i).reshape(-1)
+        v_s = -K[:, a_i, c_i].reshape(-1)
+        Ky = sp.csr_matrix(
+            (np.concatenate([v_d, v_s, cat(extra_v, float)]),
+             (np.concatenate([r_d, r_s, cat(extra_r, np.int64)]),
+              np.concatenate([c_d, c_s, cat(extra_c, np.int64)]))),
+            shape=(n * m, n * m))
+        Ky.sum_duplicates()
+        Ky.eliminate_zeros()
+        # Ky is often diagonal (the -sum K self terms, no zero-delay
+        # links): then a product with its diagonal
+        diag = Ky.diagonal() if Ky.nnz == np.count_nonzero(
+            Ky.diagonal()) else None
+        return Kw, Ky, diag
+
+    Kw, Ky, Ky_diag = mats = matrices(K)
+    # a switching network: the matrices of each mode (its gains on the
+    # union of the modes' links, zero where a mode has no link), chosen by
+    # the mode at time t
+    mode_of = None
+    if mode_gains is not None:
+        mode_mats = [matrices(Kq) for Kq in mode_gains]
+        mode_of = mode_index
     Kly = sp.csr_matrix((cat(Kly_v, float), (cat(Kly_r, np.int64),
                                              cat(Kly_c, np.int64))),
                         shape=(n * m, nly)) if Kly_v else None
@@ -165,12 +191,11 @@ def _vectorised_core(net):
         return np.concatenate([h_(t, x[sl], np.empty(0))
                                for h_, sl in lout])
 
-    # Ky is often diagonal (the -sum K self terms, no zero-delay links):
-    # then a product with its diagonal
-    Ky_diag = Ky.diagonal() if Ky.nnz == np.count_nonzero(
-        Ky.diagonal()) else None
-
     def coupling(t, x, w, yf, yl):
+        if mode_of is not None:
+            Kw, Ky, Ky_diag = mode_mats[mode_of(t)]
+        else:
+            Kw, Ky, Ky_diag = mats
         if nch:
             uc = Kw @ w
             if Ky_diag is not None:
@@ -272,6 +297,6 @@ def _vectorised_core(net):
                       # linear nodes and no leader systems: the core is
                       # affine (constant or time-function leaders are
                       # inputs), so the linear analyses need no point
-                      linear_core=not lsys and all(g.kind == "ss"
-                                                   for g in groups))
+                      linear_core=not lsys and mode_gains is None and all(
+                          g.kind == "ss" for g in groups))
     return sys, dict(Kw=Kw, Ky=Ky, groups=groups)
