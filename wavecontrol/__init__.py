@@ -46,7 +46,8 @@ from .networks import (Agreement, Leader, Link, LyapunovKrasovskii, Network,
                        check_leader_reachability, check_node_scaled_gains,
                        check_rings, check_structure, check_symmetric_gains,
                        consensus_network, lattice_graph, network_lyapunov,
-                       random_delays, ring_graph, time_to_agreement)
+                       random_delays, ring_graph, time_to_agreement,
+                       Schedule, SwitchingNetwork, random_schedule, schedule)
 from .contraction import (Certificate, Condition, ContractionResult,
                           CouplingMetricResult, DiffusionPair,
                           TauConditionResult, certify, contraction_rate,
@@ -82,6 +83,7 @@ __all__ = [
     "ChannelEnergy", "DifferentialLength", "channel_energy",
     "differential_length",
     "Network", "Leader", "Link", "consensus_network", "random_delays",
+    "SwitchingNetwork", "Schedule", "schedule", "random_schedule",
     "chain_graph", "ring_graph", "lattice_graph",
     "StructureCheck", "StructureReport", "check_connected",
     "check_bidirectional", "check_symmetric_gains", "check_rings",

@@ -30,7 +30,6 @@ from __future__ import annotations
 from numpy.typing import ArrayLike
 
 import copy
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -39,150 +38,18 @@ import control as ct
 from ..core import pcontrol
 from ..core.delaysys import DelaySystem
 from ..networks.network import Network
+from ..networks.switching import SwitchingNetwork
 from ..networks.structure import (StructureCheck, _paper_protocol,
                                   check_structure)
 from ..waves.channels import CoupledSystem
 from ._checks import _fmt_array
+from .certificate import _NO_THEOREM, Certificate, Condition
 from .conditions import coupling_metric_condition, tau_form_condition
 from .rates import contraction_rate
+from .switched import certify_switching
 
 __all__ = ["Certificate", "Condition", "DiffusionPair", "certify"]
 
-_NO_THEOREM = "no theorem of the paper applies"
-
-
-# --------------------------------------------------------------------------
-# result types
-# --------------------------------------------------------------------------
-@dataclass(eq=False, repr=False)
-class Condition:
-    """One hypothesis of a theorem, checked.
-
-    Attributes
-    ----------
-    name : str
-        What was checked (e.g. ``"coupling-metric condition (gain into
-        node 1)"``).
-    holds : bool
-        Whether it holds (on the evaluated states, if `sampled`).
-    detail : str
-        The numbers: rates, margins, matrices, offending links.
-    sampled : bool
-        True when checked at finitely many states rather than proven (a
-        box explored by samples, given points, a trajectory).
-    value : object
-        The underlying result (`ContractionResult`, `TauConditionResult`,
-        `CouplingMetricResult`, `StructureCheck`, ...) or None.
-    """
-
-    name: str
-    holds: bool
-    detail: str
-    sampled: bool = False
-    value: Any = None
-
-    def __bool__(self) -> bool:
-        return bool(self.holds)
-
-    def __str__(self) -> str:
-        mark = "holds" if self.holds else "FAILS"
-        s = f"[{mark}] {self.name}"
-        if self.sampled:
-            s += " (checked on samples, not proven)"
-        body = "\n".join("      " + ln for ln in self.detail.splitlines())
-        return s + ("\n" + body if body else "")
-
-    def __repr__(self) -> str:
-        return (f"<Condition {self.name!r}: "
-                f"{'holds' if self.holds else 'FAILS'}"
-                f"{', sampled' if self.sampled else ''}>")
-
-
-@dataclass(eq=False, repr=False)
-class Certificate:
-    """Verdict of `certify`.
-
-    Attributes
-    ----------
-    subject : str
-        What was certified.
-    theorem : str or None
-        The paper's result that matches the subject; None when no result
-        of the paper applies.
-    holds : bool
-        Whether every hypothesis of `theorem` holds (False when none
-        applies).  ``bool(cert)`` is `holds`.
-    conditions : list of Condition
-        The hypotheses, each checked.
-    guarantee : str
-        What the theorem then guarantees (when `holds`), or what it would
-        guarantee and why it does not apply (otherwise).
-    notes : list of str
-        Caveats: sampled conditions, semi-contraction, what is not checked.
-    """
-
-    subject: str
-    theorem: str | None
-    holds: bool
-    conditions: list = field(default_factory=list)
-    guarantee: str = ""
-    notes: list = field(default_factory=list)
-
-    def __bool__(self) -> bool:
-        return bool(self.holds)
-
-    @property
-    def applies(self) -> bool:
-        """Whether some result of the paper matches the subject."""
-        return self.theorem is not None
-
-    @property
-    def sampled(self) -> bool:
-        """True when some condition was checked on samples only."""
-        return any(c.sampled for c in self.conditions)
-
-    @property
-    def failed(self) -> list:
-        """The conditions that fail."""
-        return [c for c in self.conditions if not c.holds]
-
-    def __getitem__(self, name: str) -> Condition:
-        for c in self.conditions:
-            if c.name == name:
-                return c
-        for c in self.conditions:
-            if c.name.startswith(name):
-                return c
-        raise KeyError(f"no condition named {name!r}; have "
-                       f"{[c.name for c in self.conditions]}")
-
-    def __str__(self) -> str:
-        if self.theorem is None:
-            head = f"Certificate for {self.subject}: {_NO_THEOREM}"
-        elif self.holds:
-            head = (f"Certificate for {self.subject}: {self.theorem} "
-                    "CERTIFIES it" + (" (on sampled states)" if self.sampled
-                                      else ""))
-        else:
-            head = (f"Certificate for {self.subject}: NOT certified by "
-                    f"{self.theorem}; failing: "
-                    + "; ".join(c.name for c in self.failed))
-        lines = [head]
-        for c in self.conditions:
-            lines.append("  " + str(c).replace("\n", "\n  "))
-        if self.guarantee:
-            lines.append(("  guarantee: " if self.holds else "  ")
-                         + self.guarantee)
-        if self.sampled:
-            lines.append("  sampled: conditions marked so hold at the "
-                         "evaluated states only; that is evidence, not a "
-                         "proof on the region")
-        for n in self.notes:
-            lines.append("  note: " + n)
-        return "\n".join(lines)
-
-    def __repr__(self) -> str:
-        return "<" + str(self) + ">"
 
 
 class DiffusionPair:
@@ -567,6 +434,14 @@ def _certify_coupled(sys, region, metric, samples, seed, tol):
             f"{_NO_THEOREM} to the '{ch.form}' form: {why[ch.form]}; "
             "Theorem 1 covers the 'feedback' form, Section 2.4 the 'tau' "
             "form"])
+    if sys.timing is not None:
+        k = next(i for i, tc in enumerate(sys.timing) if tc is not None)
+        return Certificate(subject, None, False, [], "", [
+            f"{_NO_THEOREM}: channel {k} has a {sys.timing[k].law.kind}; "
+            "Theorem 1 and Section 2.4 hold for any constant delays, not "
+            "for delays that vary, switch or drop packets (simulate it; "
+            "wavecontrol.channel_energy shows whether a scattering channel "
+            "stays passive)"])
     if sys.channel_offset:
         return Certificate(subject, None, False, [], "", [
             f"{_NO_THEOREM}: a node has delays of its own; the paper's "
@@ -661,6 +536,15 @@ def _certify_network(net, region, metric):
             "consensus protocol x_i' = sum K_ji (x_j(t - T_ji) - x_i)"])
     rep = check_structure(net)
     conds = [_from_check(c) for c in rep.checks]
+    if net.link_timing is not None:
+        k = next(i for i, tc in enumerate(net.link_timing) if tc is not None)
+        return Certificate(subject, None, False, conds, "", [
+            f"{_NO_THEOREM}: link {net.links[k].src!r} -> "
+            f"{net.links[k].dst!r} has a "
+            f"{net.link_timing[k].law.kind}; Theorems 2-5 hold for any "
+            "constant delays, not for delays that vary, switch or drop "
+            "packets: the structural conditions are listed, agreement is "
+            "to be simulated"])
     notes = []
     if rep.details:
         notes.append("supporting checks: " + "; ".join(
@@ -716,6 +600,13 @@ def certify(system_or_network: Any, *, region: Any = None, metric: Any = None,
         - `Network`: Theorems 2-4 (continuous time) or Theorem 5 (discrete
           time) through `wavecontrol.check_structure`, for the paper's
           integrator agents; other agents: no theorem applies.
+        - `SwitchingNetwork`: each mode certified as a `Network`; agreement
+          under switching is certified only for delay-free modes that all
+          meet Theorem 2 (a common metric), never with delays (see
+          `contraction.switched`).
+        Links or channels with timing laws (time-varying, switched,
+        sampled delays) are outside the paper's theorems: the certificate
+        says so.
     region : tuple, array_like or TimeResponseData, optional
         Where the Jacobian conditions are evaluated (required for a pair or
         a coupled system, refused for a network): a box ``(lower, upper)``
@@ -779,6 +670,11 @@ def certify(system_or_network: Any, *, region: Any = None, metric: Any = None,
     if metric is not None and callable(metric):
         raise TypeError("certify: metric must be a constant matrix Theta")
     obj = system_or_network
+    if isinstance(obj, SwitchingNetwork):
+        if region is not None or metric is not None:
+            raise ValueError("certify: region and metric do not apply to a "
+                             "SwitchingNetwork; drop them")
+        return certify_switching(obj, [certify(q) for q in obj.modes])
     if isinstance(obj, Network):
         return _certify_network(obj, region, metric)
     if isinstance(obj, DiffusionPair):

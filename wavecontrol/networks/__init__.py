@@ -14,8 +14,11 @@ from .structure import (StructureCheck, StructureReport, check_bidirectional,
 from .agreement import (Agreement, agreement, agreement_error,
                         agreement_value, time_to_agreement)
 from .lyapunov import LyapunovKrasovskii, network_lyapunov
+from .switching import (Schedule, SwitchingNetwork, random_schedule,
+                        schedule)
 
 __all__ = [
+    "Schedule", "SwitchingNetwork", "random_schedule", "schedule",
     "Network", "Leader", "Link", "consensus_network", "random_delays",
     "chain_graph", "ring_graph", "lattice_graph",
     "StructureCheck", "StructureReport", "check_connected",

@@ -251,6 +251,7 @@ class Network:
         self.link_delays = _parse_delays(delays, L, "delays", self._discrete,
                                          links)
         self._leaders = _parse_leaders(leaders, self._index, m, dt)
+        self._leader_objects = leaders
         self.node_scale, self.link_gains = _apply_scale(
             scale, links, self.link_gains, self._leaders)
         if symmetric:
