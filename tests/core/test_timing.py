@@ -162,7 +162,8 @@ def test_sampled_period_invalid(period):
 def test_sampled_delay_and_jitter_negative():
     with pytest.raises(ValueError, match="delay must be a finite number >= 0"):
         wc.sampled(0.1, delay=-0.01)
-    with pytest.raises(ValueError, match="jitter must be a finite number >= 0"):
+    with pytest.raises(ValueError,
+                       match="jitter must be a finite number >= 0"):
         wc.sampled(0.1, jitter=-0.01)
 
 
@@ -289,8 +290,8 @@ def test_seed_none_recorded_and_reproduces():
     again = _lossy(law.seed)
     for a, b in zip(_realisation(law), _realisation(again)):
         np.testing.assert_array_equal(a, b)
-    # two unseeded laws draw different seeds (64-bit-ish entropy: a clash
-    # has probability ~2^-32)
+    # two unseeded laws draw different seeds (32-bit seeds from OS
+    # entropy: a clash has probability 2^-32)
     assert _lossy(None).seed != _lossy(None).seed
 
 
@@ -303,7 +304,7 @@ def test_realised_zero_on_loss_structure():
         t = R.ev_t[k][np.isfinite(R.ev_t[k])]
         assert R.ev_t[k, 0] == -np.inf
         assert np.all(np.diff(t) > 0)
-        m = np.isfinite(R.ev_t[k, :-1]).sum()
+        m = 1 + np.isfinite(R.ev_t[k, 1:]).sum()    # intervals: events + 1
         g = R.ev_g[k, :m]
         assert set(np.unique(g)) <= {0.0, 1.0} and (g == 0).any()
         s = R.ev_s[k, :m]

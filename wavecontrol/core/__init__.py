@@ -3,11 +3,12 @@ delays closing scalar channels around it), `delay`, `interconnect` and the
 exact block-diagram algebra (`feedback`, `series`, `parallel`, and the
 operators ``*``, ``+``, ``-`` of `DelaySystem`)."""
 
-from .delaysys import (DelaySystem, delay, feedback, interconnect, parallel,
-                       series)
-from .timing import (ChannelTiming, GilbertElliott, PiecewiseDelay,
-                     SampledChannel, TimedChannel, VaryingDelay,
-                     piecewise_delay, sampled, varying_delay)
+from .delaysys import DelaySystem, feedback, parallel, series
+from .delayblock import delay
+from .connect import interconnect
+from .timing import (ChannelTiming, PiecewiseDelay, TimedChannel,
+                     VaryingDelay, piecewise_delay, varying_delay)
+from .sampling import GilbertElliott, SampledChannel, sampled
 
 __all__ = ["DelaySystem", "delay", "interconnect", "feedback", "series",
            "parallel", "ChannelTiming", "GilbertElliott", "PiecewiseDelay",

@@ -12,7 +12,8 @@ around a bigger core, so the form is closed under interconnection: by
 `interconnect`, and by the algebra of python-control blocks (``*``, ``+``,
 ``-``, `feedback`, `series`, `parallel`), built in `algebra` and wrapped
 here.  The join of (core, delays) pairs that both use lives in `join`,
-below this module.
+below this module; the delay block is in `delayblock`, `interconnect` in
+`connect`.
 """
 
 from __future__ import annotations
@@ -27,17 +28,13 @@ import numpy as np
 import control as ct
 
 from . import algebra as _algebra
-from . import pcontrol
-from .arrays import is_scalar
-from .checks import _is_discrete, _signal_count, check_delays, set_labels
+from .checks import _is_discrete, check_delays, set_labels
 from .declarations import (_check_shared, _check_state_blocks,
                            _check_state_map)
-from .join import CHANNEL_IN, CHANNEL_OUT, _channel_labels, close as _close
-from .timing import (ChannelTiming, TimedChannel, VaryingDelay,
-                     channel_list, split_channel_delays)
+from .join import CHANNEL_IN, CHANNEL_OUT, _channel_labels
+from .timing import channel_list, split_channel_delays
 
-__all__ = ["DelaySystem", "delay", "interconnect", "feedback", "series",
-           "parallel"]
+__all__ = ["DelaySystem", "feedback", "series", "parallel"]
 
 
 def _as_iosystem(sys, where: str):
@@ -575,228 +572,6 @@ def _refuse_python_control(what):
         f"a DelaySystem cannot be used in {what}: python-control knows "
         "nothing of its delay channels; build the diagram with "
         "wavecontrol.interconnect (same arguments and signal names)")
-
-
-def delay(T: Any, inputs: int | str | list[str] = 1,
-          outputs: int | str | list[str] | None = None,
-          name: str | None = None,
-          dt: float | bool | None = None, *,
-          max_delay: Any = None, min_delay: Any = None) -> DelaySystem:
-    """A pure transport delay block, y(t) = u(t - T), of any width.
-
-    Parameters
-    ----------
-    T : float, array_like, callable or timing law
-        Delay in seconds (> 0 and finite); one value for all signals or one
-        per signal.  In discrete time (`dt` given) T counts samples and must
-        be a whole number; the delay is then exact.  ``T = 0`` gives a
-        pass-through (y = u) without delay channel, so that sweeps of the
-        delay down to zero stay valid; note that a loop closed through a
-        zero delay is algebraic.  A callable ``T(t)`` is a time-varying
-        delay (`max_delay` is then required, see `varying_delay`); a timing
-        law (`varying_delay`, `piecewise_delay`, `sampled`) spanning one
-        channel or one per signal gives those channels its timing.
-    inputs : int or list of str, optional
-        Number of signals or their names (default one signal, ``u[0]``).
-    outputs : int or list of str, optional
-        Output names (default ``y[i]``); must match the number of inputs.
-    name : str, optional
-        Block name, used in ``'name.signal'`` specifications.
-    dt : float or True, optional
-        Sampling time: makes a discrete-time delay of T samples.
-    max_delay, min_delay : float or array_like, optional
-        Bounds of a callable T (see `varying_delay`); refused otherwise.
-
-    Returns
-    -------
-    DelaySystem
-        Its core is the static gain ``y = w, z = u`` (a ``control.ss``), and
-        each signal with T > 0 has one channel.
-
-    Examples
-    --------
-    >>> import wavecontrol as wc
-    >>> D = wc.delay(0.5, inputs=['e'], outputs=['ed'], name='D')
-    >>> D.delays
-    array([0.5])
-    """
-    in_labels = _signal_count(inputs, "u", "inputs")
-    n = len(in_labels)
-    out_labels = _signal_count(n if outputs is None else outputs, "y",
-                               "outputs")
-    if len(out_labels) != n:
-        raise ValueError(f"delay: {n} inputs but {len(out_labels)} outputs; "
-                         "a delay block has as many outputs as inputs")
-    if dt is not None and not (dt is True or (is_scalar(dt) and dt > 0)):
-        raise ValueError(f"dt must be a sampling time > 0 or True; got {dt!r}")
-    if callable(T) and not isinstance(T, ChannelTiming):
-        if max_delay is None:
-            raise ValueError("a time-varying delay T(t) needs max_delay= "
-                             "(a bound on T, which sets the history kept)")
-        T = VaryingDelay(T, max_delay, min_delay=min_delay)
-    elif max_delay is not None or min_delay is not None:
-        raise ValueError("max_delay and min_delay bound a time-varying "
-                         "delay T(t): give T as a callable, or drop them")
-    if isinstance(T, TimedChannel):
-        # one channel of a law (a network link): every signal reads it
-        core = _delay_core(n, np.arange(n), in_labels, out_labels, name, {})
-        return DelaySystem(core, [T] * n)
-    if isinstance(T, ChannelTiming):
-        if dt is not None:
-            raise ValueError("a timing law needs a continuous-time delay "
-                             "block: drop dt")
-        if T.size not in (1, n):
-            raise ValueError(f"delay: the timing law spans {T.size} "
-                             f"channels for {n} signals; give a law of one "
-                             "channel or one per signal")
-        chans = [TimedChannel(T, 0 if T.size == 1 else i) for i in range(n)]
-        core = _delay_core(n, np.arange(n), in_labels, out_labels, name, {})
-        return DelaySystem(core, chans)
-    tau = check_delays(T, dt=dt if dt is not None else 0, what="delay T",
-                       allow_zero=True)
-    if tau.size == 1:
-        tau = np.full(n, tau[0])
-    elif tau.size != n:
-        raise ValueError(f"delay: got {tau.size} delays for {n} signals; "
-                         "give one delay or one per signal")
-    chan = np.flatnonzero(tau > 0)
-    kw = {} if dt is None else {"dt": dt}
-    core = _delay_core(n, chan, in_labels, out_labels, name, kw)
-    return DelaySystem._from_parts(core, tau[chan])
-
-
-def _delay_core(n, chan, in_labels, out_labels, name, kw):
-    """Static core of a delay block: y_i = w_c (delayed signals `chan`)
-    or u_i (zero delay); z_c = u_i."""
-    m = chan.size
-    D = np.zeros((n + m, n + m))
-    direct = np.setdiff1d(np.arange(n), chan)
-    D[direct, direct] = 1.0
-    D[chan, n + np.arange(m)] = 1.0
-    D[n + np.arange(m), chan] = 1.0
-    return ct.ss(np.zeros((0, 0)), np.zeros((0, n + m)),
-                 np.zeros((n + m, 0)), D,
-                 inputs=in_labels + _channel_labels(CHANNEL_IN, m),
-                 outputs=out_labels + _channel_labels(CHANNEL_OUT, m),
-                 name=name, **kw)
-
-
-def interconnect(syslist: Any, connections: Any = None, inplist: Any = None,
-                 outlist: Any = None, **kwargs: Any) -> DelaySystem:
-    """Interconnect python-control systems, delay blocks and DelaySystems.
-
-    Takes the same arguments and signal-name syntax as
-    `control.interconnect` (connections, inplist, outlist, inputs, outputs,
-    states, params, name, dt, check_unused, add_unused, ignore_inputs,
-    ignore_outputs, warn_duplicate, debug).  Signals of a `DelaySystem` or
-    delay block are its external ones (``'D.u'``, ``'D.y'``); its channels
-    are carried over.
-
-    Returns
-    -------
-    DelaySystem
-        Core: the python-control interconnection of the members' cores
-        (`control.interconnect` semantics; a ``LinearICSystem`` when all are
-        linear), with the channel inputs ``w`` and outputs ``z`` of every
-        member appended after the external inputs and outputs; delays: the
-        members' channels in the order of `syslist`.
-
-    Notes
-    -----
-    Each member's internal channel signals are reserved (``w$[k]``,
-    ``z$[k]``) and never take part in the user's connections.  Without delay
-    channels the result is still a `DelaySystem` (with none), so code can
-    treat every result alike; its `core` is the plain python-control system.
-    """
-    if not isinstance(syslist, (list, tuple)) or not syslist:
-        raise TypeError("syslist must be a non-empty list of systems")
-    members = [_as_iosystem(s, f"syslist[{i}]") for i, s in
-               enumerate(syslist)]
-    cores, chans, delays = [], [], []
-    for isys, s in enumerate(members):
-        if isinstance(s, DelaySystem):
-            cores.append(s.core)
-            for k in range(s.nchannels):
-                chans.append((isys, s.ninputs + k, s.noutputs + k))
-            delays.extend(s.channel_delays)
-        else:
-            cores.append(s)
-    check_unused = kwargs.pop("check_unused", True)
-    add_unused = kwargs.pop("add_unused", False)
-    ign_in = list(kwargs.pop("ignore_inputs", None) or [])
-    ign_out = list(kwargs.pop("ignore_outputs", None) or [])
-    if check_unused or add_unused:
-        ign_in += [(isys, iw) for isys, iw, _ in chans]
-        ign_out += [(isys, iz) for isys, _, iz in chans]
-        extra = {"ignore_inputs": ign_in, "ignore_outputs": ign_out}
-    else:
-        if ign_in or ign_out:
-            raise ValueError("check_unused is False, but either "
-                             "ignore_inputs or ignore_outputs non-empty")
-        extra = {}
-    if isinstance(connections, list) and not connections:
-        # python-control reads [] as a single empty connection
-        connections = ()
-    linear = all(isinstance(c, ct.StateSpace) for c in cores)
-    try:
-        sys1 = ct.interconnect(cores, connections, inplist, outlist,
-                               check_unused=check_unused,
-                               add_unused=add_unused, **extra, **kwargs)
-        exact = False
-    except (ct.ControlDimension, RuntimeError, ValueError) as err:
-        if not linear or (isinstance(err, RuntimeError)
-                          and "algebraic loop" not in str(err)):
-            raise
-        # python-control could not make the linear interconnection: no
-        # inputs (an autonomous loop whose inputs are all channels), or a
-        # loop of direct feedthroughs.  Lay it out with nonlinear stand-ins
-        # of the same signals and close it exactly below; an error of the
-        # user's (a bad signal name) is raised as python-control raised it.
-        try:
-            sys1 = ct.interconnect(
-                [_stand_in(c) for c in cores], connections, inplist,
-                outlist, check_unused=check_unused, add_unused=add_unused,
-                **extra, **kwargs)
-        except Exception:
-            raise err from None
-        exact = True
-    if not chans and not exact:
-        return DelaySystem(sys1, [])
-    maps = pcontrol.interconnection_maps(sys1)
-    subs = [_same_name(c, m) for c, m in zip(cores, maps.syslist)]
-
-    # Append the channels: inputs w -> member w inputs, outputs z <- member
-    # z (the channel inputs of members are not externally driven in sys1).
-    new = _close(subs, chans, maps.connect_map, maps.input_map,
-                 maps.output_map, inputs=sys1.input_labels,
-                 outputs=sys1.output_labels, states=sys1.state_labels,
-                 params=sys1.params, dt=sys1.dt, name=sys1.name)
-    return DelaySystem(new, delays)
-
-
-def _stand_in(core):
-    """A nonlinear system with the signals of a linear `core` (its maps
-    only serve to lay out an interconnection)."""
-    return ct.nlsys(None if core.nstates == 0 else
-                    (lambda t, x, u, p: np.zeros(core.nstates)),
-                    lambda t, x, u, p: np.zeros(core.noutputs),
-                    inputs=core.input_labels, outputs=core.output_labels,
-                    states=core.state_labels or None, name=core.name,
-                    dt=core.dt)
-
-
-def _same_name(core, member):
-    """The member of an interconnection for `core`: the core itself, or the
-    copy python-control made of it (a duplicate), or, for a stand-in, the
-    core under the stand-in's name."""
-    if isinstance(member, ct.StateSpace) or member is core:
-        return member
-    if type(member) is ct.NonlinearIOSystem and isinstance(core,
-                                                          ct.StateSpace):
-        if member.name == core.name:
-            return core
-        return core.copy(name=member.name)
-    return member
 
 
 def feedback(sys1: Any, sys2: Any = 1, sign: int = -1,

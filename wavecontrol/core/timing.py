@@ -9,10 +9,11 @@ A channel with a timing law reads its entry's history as::
   g = sqrt(1 - tau'(t)) with ``correction=True`` (the passivity-preserving
   scaling of a received wave under a time-varying delay);
 - `PiecewiseDelay`: tau constant between switch times (s jumps there);
-- `SampledChannel`: packets of z sent every `period`, delivered after a
-  delay plus jitter, lost at random (Bernoulli or `GilbertElliott`); the
-  receiver holds the newest packet (s piecewise constant), and on a lost
-  packet holds the last one or outputs zero (g = 0).
+- `SampledChannel` (module `sampling`): packets of z sent every
+  `period`, delivered after a delay plus jitter, lost at random (Bernoulli
+  or `GilbertElliott`); the receiver holds the newest packet (s piecewise
+  constant), and on a lost packet holds the last one or outputs zero
+  (g = 0).
 
 A law spans `size` channels (its parameters may be arrays, one value per
 channel): the channels of one law are evaluated together, which keeps a
@@ -38,8 +39,7 @@ import numpy as np
 from .arrays import real_array
 
 __all__ = ["ChannelTiming", "VaryingDelay", "PiecewiseDelay",
-           "SampledChannel", "GilbertElliott", "TimedChannel", "Realised",
-           "varying_delay", "piecewise_delay", "sampled",
+           "TimedChannel", "Realised", "varying_delay", "piecewise_delay",
            "split_channel_delays", "channel_list"]
 
 
@@ -144,6 +144,16 @@ class Realised:
     events: np.ndarray
     jumps_back = False
     has_gain = False
+    #: whether kink sub-steps may be used (events few), and the times
+    #: where every derivative may jump (switches)
+    splits = True
+    kink_sources = np.empty(0)
+
+    def read_at(self, T: np.ndarray, TI: np.ndarray, idx: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray | None]:
+        """(S, G) of the law's channels `idx` (k,) at per-channel times
+        T (m, k), index times TI."""
+        raise NotImplementedError
 
     def read(self, t: np.ndarray, ti: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray | None]:
@@ -228,7 +238,7 @@ class VaryingDelay(ChannelTiming):
         self.tau, self.derivative = tau, derivative
         self.correction = bool(correction)
         self.breaks = np.sort(real_array(breaks, "breaks").reshape(-1))
-        self._vectorised: bool | None = None
+        self._vectorised: dict[str, bool] = {}
 
     def with_correction(self, correction: bool = True) -> "VaryingDelay":
         """The same law with or without the sqrt(1 - tau') scaling."""
@@ -237,31 +247,71 @@ class VaryingDelay(ChannelTiming):
         new.correction = bool(correction)
         return new
 
-    # evaluation of tau on rows of times, shape (m, size)
+    # evaluation of tau on rows of times, shape (m, size): fn(t[:, None])
+    # when it broadcasts (checked once against a scalar call), else one
+    # call per time
     def _eval(self, fn, t, what):
         t = np.asarray(t, dtype=float).reshape(-1)
         m = t.size
-        if self._vectorised is not False:
+        mode = self._vectorised.get(what)
+        if mode is not False:
             try:
                 with np.errstate(all="ignore"):
-                    v = np.asarray(fn(t[:, None]), dtype=float)
-                v = np.broadcast_to(v, (m, self.size))
-                self._vectorised = True
-                return v
+                    v = np.broadcast_to(np.asarray(fn(t[:, None]),
+                                                   dtype=float),
+                                        (m, self.size))
             except Exception:
-                if self._vectorised:
-                    raise
-                self._vectorised = False
-        rows = []
-        for tj in t:
-            v = np.asarray(fn(float(tj)), dtype=float).reshape(-1)
-            if v.size not in (1, self.size):
-                raise ValueError(
-                    f"{what}(t) returned {v.size} values at t = {tj:.6g}; "
-                    f"the law spans {self.size} channel(s) (one value, or "
-                    "one per channel: give max_delay one value per channel)")
-            rows.append(np.broadcast_to(v, (self.size,)))
-        return np.array(rows).reshape(m, self.size)
+                v = None
+            if v is not None and mode is None:
+                ok = np.allclose(v[0], self._scalar(fn, t[0], what),
+                                 rtol=1e-12, atol=0.0, equal_nan=True)
+                self._vectorised[what] = mode = bool(ok)
+            if v is not None and mode:
+                return v
+            self._vectorised[what] = False
+        return np.array([self._scalar(fn, tj, what) for tj in t]
+                        ).reshape(m, self.size)
+
+    def _scalar(self, fn, tj, what):
+        v = np.asarray(fn(float(tj)), dtype=float).reshape(-1)
+        if v.size not in (1, self.size):
+            raise ValueError(
+                f"{what}(t) returned {v.size} values at t = {tj:.6g}; the "
+                f"law spans {self.size} channel(s) (one value, or one per "
+                "channel: give max_delay one value per channel)")
+        return np.broadcast_to(v, (self.size,))
+
+    def _eval_at(self, fn, T, what):
+        """fn at per-channel times: T (m, size) -> (m, size), entry (r, k)
+        channel k at time T[r, k] (fn(T) when fn is elementwise in t,
+        checked once; else one call per row of distinct times)."""
+        T = np.asarray(T, dtype=float)
+        key = what + "@"
+        mode = self._vectorised.get(key)
+        if mode is not False and self._vectorised.get(what) is not False:
+            try:
+                with np.errstate(all="ignore"):
+                    v = np.broadcast_to(np.asarray(fn(T), dtype=float),
+                                        T.shape)
+            except Exception:
+                v = None
+            if v is not None and mode is None:
+                k = np.unique(np.linspace(0, self.size - 1, 3).astype(int))
+                ref = np.array([self._scalar(fn, T[0, j], what)[j]
+                                for j in k])
+                ok = np.allclose(v[0, k], ref, rtol=1e-12, atol=0.0,
+                                 equal_nan=True)
+                self._vectorised[key] = mode = bool(ok)
+            if v is not None and mode:
+                return v
+            self._vectorised[key] = False
+        out = np.empty(T.shape)
+        cols = np.arange(self.size)
+        for r in range(T.shape[0]):
+            for tj in np.unique(T[r]):
+                sel = T[r] == tj
+                out[r, cols[sel]] = self._scalar(fn, tj, what)[sel]
+        return out
 
     def delay_at(self, t):
         return self.values([float(t)])[0].copy()
@@ -298,10 +348,20 @@ class _RealisedVarying(Realised):
             self.min_age = np.min(d, axis=0) * (1 - 1e-9)
         b = law.breaks
         self.events = b[(b > t0) & (b < t_end)]
+        self.kink_sources = self.events
         self.where: Callable[[int], str] = lambda k: f"channel {k}"
 
-    def _check(self, t, d, where, bounds=True):
+    def _check(self, t, d, where, bounds=True, idx=None):
         law = self.law
+        if bounds and d.size:
+            # the usual case in two reductions: every value within bounds
+            # (a NaN fails the comparisons)
+            mx = law.max_delay if idx is None else law.max_delay[idx]
+            mn = self.min_age if idx is None else self.min_age[idx]
+            lo, hi = d.min(axis=0), d.max(axis=0)
+            if np.all(lo >= mn * (1 - 1e-12)) and np.all(lo > 0) and \
+                    np.all(hi <= mx * (1 + 1e-12)):
+                return
         bad = ~np.isfinite(d) | (d <= 0)
         if bad.any():
             r, k = np.argwhere(bad)[0]
@@ -310,20 +370,22 @@ class _RealisedVarying(Realised):
                              "be finite and > 0")
         if not bounds:
             return
-        over = d > law.max_delay * (1 + 1e-12)
+        mx = law.max_delay if idx is None else law.max_delay[idx]
+        mn = self.min_age if idx is None else self.min_age[idx]
+        over = d > mx * (1 + 1e-12)
         if over.any():
             r, k = np.argwhere(over)[0]
             raise ValueError(f"{where(k)}: tau(t) = {d[r, k]:.6g} at t = "
                              f"{t[r]:.6g} exceeds max_delay = "
-                             f"{law.max_delay[k]:.6g}; raise max_delay")
-        under = d < self.min_age * (1 - 1e-12)
+                             f"{mx[k]:.6g}; raise max_delay")
+        under = d < mn * (1 - 1e-12)
         if under.any():
             r, k = np.argwhere(under)[0]
             hint = ("min_delay" if law.min_given else
                     "the least delay found on a grid of the run; give "
                     "min_delay")
             raise ValueError(f"{where(k)}: tau(t) = {d[r, k]:.6g} at t = "
-                             f"{t[r]:.6g} is below {self.min_age[k]:.6g} "
+                             f"{t[r]:.6g} is below {mn[k]:.6g} "
                              f"({hint})")
 
     def _check_slope(self, t, dd, where):
@@ -340,9 +402,20 @@ class _RealisedVarying(Realised):
         d = self.law.values(t)
         self._check(t, d, self.where)
         S = t[:, None] - d
+        if t.size > 1:
+            # tau' >= 1 somewhere between increasing times: the read time
+            # does not increase
+            dt = np.diff(t)
+            if np.all(dt > 0):
+                back = np.diff(S, axis=0) <= 0
+                if back.any():
+                    r, k = np.argwhere(back)[0]
+                    raise ValueError(
+                        f"{self.where(k)}: tau'(t) >= 1 in [{t[r]:.6g}, "
+                        f"{t[r + 1]:.6g}] (the read time went from "
+                        f"{S[r, k]:.6g} to {S[r + 1, k]:.6g}): the channel "
+                        "would read backwards in time")
         if not self.law.correction:
-            if self.law.derivative is not None:
-                self._check_slope(t, self.law.slopes(t), self.where)
             return S, None
         dd = self.law.slopes(t)
         self._check_slope(t, dd, self.where)
@@ -358,20 +431,83 @@ class _RealisedVarying(Realised):
                              "read backwards in time")
 
     def arrival(self, b):
+        """Per channel the time t with t - tau(t) = b (b scalar, (m,) one
+        per row, or (m, size)): shape (size,) for a scalar b, else
+        (m, size).  Safeguarded secant steps on g(t) = t - tau(t) - b,
+        which increases (tau' < 1) and is bracketed by b + min_age and
+        b + max_age."""
         law = self.law
-        lo = np.full(law.size, b) + self.min_age
-        hi = np.full(law.size, b) + self.max_age
-        # s(t) = t - tau(t) increases (tau' < 1): bisection on s(t) - b
-        for _ in range(60):
+        scalar = np.ndim(b) == 0
+        B = np.asarray(b, dtype=float)
+        B = B.reshape(-1, 1) if B.ndim <= 1 else B
+        B = np.broadcast_to(B, (B.shape[0], law.size))
+
+        def g(t):
+            return t - law._eval_at(law.tau, t, "tau") - B
+        lo, hi = B + self.min_age, B + self.max_age
+        # secant steps from two fixed-point iterates (t = b + tau(t)
+        # contracts by |tau'| < 1): a few evaluations in the usual case
+        ta = np.clip(B + law._eval_at(law.tau, B + self.min_age, "tau"),
+                     lo, hi)
+        ga = g(ta)
+        tb = np.clip(ta - ga, lo, hi)
+        gb = g(tb)
+        for _ in range(12):
+            tol = 4e-16 * np.maximum(1.0, np.abs(tb))
+            if np.all(np.abs(gb) <= tol):
+                return tb[0] if scalar else tb
+            with np.errstate(all="ignore"):
+                tn = tb - gb * (tb - ta) / (gb - ga)
+            tn = np.where(np.isfinite(tn) & (np.abs(gb) > tol),
+                          np.clip(tn, lo, hi), tb)
+            ta, ga, tb = tb, gb, tn
+            gb = g(tb)
+        # not converged (a delay far from smooth): bracketed iteration
+        glo, ghi = g(lo), g(hi)
+        t = hi.copy()
+        done = ghi <= 0                        # the bound itself
+        for _ in range(100):
+            span = ghi - glo
+            with np.errstate(all="ignore"):
+                t_s = hi - ghi * (hi - lo) / span
             mid = 0.5 * (lo + hi)
-            s = mid - np.diagonal(law.values(mid)) if law.size > 1 else \
-                mid - law.values(mid)[:, 0]
-            below = s < b
-            lo = np.where(below, mid, lo)
-            hi = np.where(below, hi, mid)
-            if np.all(hi - lo <= 1e-14 * np.maximum(1.0, np.abs(hi))):
+            inside = (t_s > lo) & (t_s < hi) & np.isfinite(t_s)
+            t = np.where(done, t, np.where(inside, t_s, mid))
+            gt = g(t)
+            pos = gt >= 0
+            # Illinois: halve the kept end's value when an end stays
+            hi, ghi, glo = (np.where(pos, t, hi), np.where(pos, gt, ghi),
+                            np.where(pos, glo * 0.5, glo))
+            lo, glo, ghi = (np.where(pos, lo, t), np.where(pos, glo, gt),
+                            np.where(pos, ghi, ghi * 0.5))
+            tol = 4e-16 * np.maximum(1.0, np.abs(t))
+            done |= (np.abs(gt) <= tol) | (hi - lo <= tol)
+            if done.all():
                 break
-        return hi
+        return t[0] if scalar else t
+
+    def read_at(self, T, TI, idx):
+        law = self.law
+        m = T.shape[0]
+        full = np.repeat(T[:, :1], law.size, axis=1)
+        full[:, idx] = T
+        d = law._eval_at(law.tau, full, "tau")[:, idx]
+        self._check(T[:, 0], d, lambda j: self.where(int(idx[j])),
+                    idx=idx)
+        S = T - d
+        if not law.correction:
+            return S, None
+        dd = (law._eval_at(law.derivative, full, "derivative")
+              if law.derivative is not None else _central(law, full))
+        del m
+        return S, np.sqrt(np.maximum(1.0 - dd[:, idx], 0.0))
+
+
+def _central(law, T):
+    """tau' by central differences at per-channel times T."""
+    d = 1e-5 * np.maximum(1.0, np.abs(T))
+    return (law._eval_at(law.tau, T + d, "tau")
+            - law._eval_at(law.tau, T - d, "tau")) / (2 * d)
 
 
 class PiecewiseDelay(ChannelTiming):
@@ -433,6 +569,7 @@ class _RealisedPiecewise(Realised):
         self.law = law
         T = law.times
         self.events = T[(T > t0) & (T < t_end)]
+        self.kink_sources = self.events
         self.min_age, self.max_age = law.min_delay, law.max_delay
 
     def _index(self, ti):
@@ -444,7 +581,13 @@ class _RealisedPiecewise(Realised):
         D = self.law.delays[self._index(np.asarray(ti).reshape(-1))]
         return t[:, None] - D, None
 
+    def read_at(self, T, TI, idx):
+        return T - self.law.delays[self._index(TI), idx[None, :]], None
+
     def arrival(self, b):
+        if np.ndim(b):
+            return np.array([self.arrival(float(v)) for v in
+                             np.asarray(b).reshape(-1)])
         law = self.law
         T = np.concatenate([[-np.inf], law.times[1:], [np.inf]])
         best = np.full(law.size, np.inf)
@@ -453,265 +596,6 @@ class _RealisedPiecewise(Realised):
             ok = (cand < T[j + 1]) & (cand < best)
             best = np.where(ok, cand, best)
         return best
-
-
-@dataclass(frozen=True)
-class GilbertElliott:
-    """Bursty packet loss: a two-state Markov chain (good, bad) stepped at
-    every packet, losing packets with probability `loss_good` in the good
-    state and `loss_bad` in the bad one.
-
-    Parameters
-    ----------
-    p_good_bad, p_bad_good : float
-        Transition probabilities per packet (good to bad, bad to good).
-    loss_good, loss_bad : float, optional
-        Loss probabilities in each state (default 0 and 1: the Gilbert
-        model).
-
-    Notes
-    -----
-    The chain starts from its stationary distribution; the mean loss rate
-    is ``(p_bad_good loss_good + p_good_bad loss_bad) / (p_good_bad +
-    p_bad_good)`` and the mean burst length in the bad state
-    ``1 / p_bad_good`` packets.
-    """
-
-    p_good_bad: float
-    p_bad_good: float
-    loss_good: float = 0.0
-    loss_bad: float = 1.0
-
-    def __post_init__(self):
-        for f in ("p_good_bad", "p_bad_good", "loss_good", "loss_bad"):
-            object.__setattr__(self, f, _probability(getattr(self, f), f))
-        if self.p_good_bad + self.p_bad_good == 0:
-            raise ValueError("p_good_bad and p_bad_good are both 0: the "
-                             "chain never moves; give a Bernoulli loss "
-                             "probability instead")
-
-    @property
-    def mean_loss(self) -> float:
-        """Stationary loss rate."""
-        a, b = self.p_good_bad, self.p_bad_good
-        return (b * self.loss_good + a * self.loss_bad) / (a + b)
-
-    def draw(self, rng: np.random.Generator, shape) -> np.ndarray:
-        """Lost flags of shape (channels, packets)."""
-        nch, npk = shape
-        a, b = self.p_good_bad, self.p_bad_good
-        bad = rng.random(nch) < a / (a + b)
-        u = rng.random((nch, npk))
-        v = rng.random((nch, npk))
-        lost = np.empty((nch, npk), dtype=bool)
-        for j in range(npk):
-            lost[:, j] = v[:, j] < np.where(bad, self.loss_bad,
-                                            self.loss_good)
-            bad = np.where(bad, u[:, j] >= b, u[:, j] < a)
-        return lost
-
-
-class SampledChannel(ChannelTiming):
-    """A sampled network link: zero-order hold, delay, jitter, packet loss.
-
-    The entry z is sent at t_j = offset + j period; packet j reaches the
-    receiver at t_j + delay + jitter_j (jitter_j uniform on [0, jitter]),
-    unless it is lost.  The receiver holds the newest packet received
-    (a packet overtaken by a newer one is dropped).  On a lost packet it
-    holds the last value (``on_loss='hold'``) or outputs zero from the
-    lost packet's arrival time until the next one arrives
-    (``on_loss='zero'``: the passive choice for wave variables).
-
-    Parameters
-    ----------
-    period : float
-        Sampling period (> 0).
-    delay : float, optional
-        Transport delay of each packet (>= 0; default 0).
-    offset : float, optional
-        Time of one sampling instant (default 0).
-    jitter : float, optional
-        Largest extra delay of a packet (>= 0; default 0).
-    loss : float or GilbertElliott, optional
-        Bernoulli loss probability in [0, 1], or a burst model.
-    on_loss : {'hold', 'zero'}, optional
-    seed : int, optional
-        Seed of the jitter and loss draws (one stream per law, all its
-        channels drawn from it).  Without one a seed is drawn and kept in
-        ``.seed``, so that any run can be repeated.
-    size : int, optional
-        Number of channels (independent draws each).
-
-    Notes
-    -----
-    Packets received by t0 come from the initial history and none of them
-    is lost.  A held value is as old as the run makes it: the history
-    kept covers the realised largest age.
-    """
-
-    kind = "sampled channel"
-
-    def __init__(self, period: float, *, delay: float = 0.0,
-                 offset: float = 0.0, jitter: float = 0.0,
-                 loss: float | GilbertElliott = 0.0, on_loss: str = "hold",
-                 seed: int | None = None, size: int = 1):
-        self.period = _positive(period, "sampling period")
-        self.delay = _positive(delay, "delay", allow_zero=True)
-        self.offset = float(real_array(offset, "offset"))
-        if not np.isfinite(self.offset):
-            raise ValueError("offset must be finite")
-        self.jitter = _positive(jitter, "jitter", allow_zero=True)
-        if isinstance(loss, GilbertElliott):
-            self.loss: float | GilbertElliott = loss
-        else:
-            self.loss = _probability(loss, "loss probability")
-        if on_loss not in ("hold", "zero"):
-            raise ValueError(f"on_loss must be 'hold' or 'zero'; got "
-                             f"{on_loss!r}")
-        self.on_loss = on_loss
-        if isinstance(size, bool) or not isinstance(size, (int, np.integer)) \
-                or size < 1:
-            raise ValueError(f"size must be a whole number >= 1; got {size!r}")
-        self.size = int(size)
-        if seed is None:
-            seed = int(np.random.SeedSequence().generate_state(1)[0])
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-            raise TypeError(f"seed must be an int; got {seed!r}")
-        self.seed = int(seed)
-        self.min_delay = np.full(self.size, self.delay)
-        lossy = (self.loss != 0.0) and on_loss == "hold"
-        self.max_delay = np.full(self.size, np.inf if lossy else
-                                 self.delay + self.jitter + self.period)
-
-    @property
-    def bound(self):
-        return np.full(self.size, self.delay + self.jitter + self.period)
-
-    def delay_at(self, t):
-        return np.full(self.size, self.delay)
-
-    @property
-    def lossy(self) -> bool:
-        return not (isinstance(self.loss, float) and self.loss == 0.0)
-
-    def realise(self, t0, t_end):
-        return _RealisedSampled(self, float(t0), float(t_end))
-
-
-class _RealisedSampled(Realised):
-    jumps_back = False
-
-    def __init__(self, law: SampledChannel, t0, t_end):
-        self.law = law
-        P, d, J = law.period, law.delay, law.jitter
-        j0 = int(np.floor((t0 - law.offset - d - J) / P)) - 1
-        j1 = int(np.ceil((t_end - law.offset - d) / P)) + 1
-        send = law.offset + P * np.arange(j0, j1 + 1)
-        n, npk = law.size, send.size
-        rng = np.random.default_rng(law.seed)
-        arrive = send + d + (J * rng.random((n, npk)) if J > 0 else
-                             np.zeros((n, npk)))
-        if isinstance(law.loss, GilbertElliott):
-            lost = law.loss.draw(rng, (n, npk))
-        elif law.loss > 0:
-            lost = rng.random((n, npk)) < law.loss
-        else:
-            lost = np.zeros((n, npk), dtype=bool)
-        lost &= arrive > t0
-        self.lost_fraction = float(lost[arrive > t0].mean()) if np.any(
-            arrive > t0) else 0.0
-        zero = law.on_loss == "zero"
-        self.has_gain = zero and law.lossy
-        ev_t, ev_s, ev_g = [], [], []
-        for k in range(n):
-            order = np.argsort(arrive[k], kind="stable")
-            a, ls = arrive[k][order], lost[k][order]
-            s_pk = send[order]
-            # state at t0: the newest packet arrived by then
-            got = a <= t0
-            cur = float(s_pk[got].max()) if got.any() else float(send[0])
-            ts, ss, gs = [-np.inf], [cur], [1.0]
-            newest = cur
-            for aj, sj, lj in zip(a[~got], s_pk[~got], ls[~got]):
-                if sj <= newest or aj >= t_end:
-                    continue
-                newest = sj
-                if lj:
-                    if zero and gs[-1] != 0.0:
-                        g, s = 0.0, ss[-1]
-                    else:
-                        continue
-                else:
-                    g, s = 1.0, sj
-                if ts[-1] == aj:
-                    ss[-1], gs[-1] = s, g
-                else:
-                    ts.append(aj)
-                    ss.append(s)
-                    gs.append(g)
-            ev_t.append(np.array(ts))
-            ev_s.append(np.array(ss))
-            ev_g.append(np.array(gs))
-        L = max(e.size for e in ev_t)
-        self.ev_t = np.full((n, L + 1), np.inf)
-        self.ev_s = np.zeros((n, L))
-        self.ev_g = np.ones((n, L))
-        for k in range(n):
-            m = ev_t[k].size
-            self.ev_t[k, :m] = ev_t[k]
-            self.ev_s[k, :m] = ev_s[k]
-            self.ev_s[k, m:] = ev_s[k][-1]
-            self.ev_g[k, :m] = ev_g[k]
-        self.shared = n == 1 or bool(np.all(self.ev_t == self.ev_t[0]))
-        ev = self.ev_t[:, 1:]
-        self.events = np.unique(ev[np.isfinite(ev)])
-        # ages: t - s(t) is largest just before each event and at t_end
-        ends = np.minimum(self.ev_t[:, 1:], t_end)
-        age = np.where(np.isfinite(self.ev_t[:, :-1]) | (np.arange(L) == 0),
-                       ends - self.ev_s, -np.inf)
-        self.max_age = np.maximum(np.max(age, axis=1), d) * (1 + 1e-12) \
-            + 1e-12
-        self.min_age = np.full(n, d)
-        self.cur = np.zeros(n, dtype=np.int64)
-
-    def _locate(self, ti):
-        """Interval index per channel at index time ti (cursor walk)."""
-        cur, ev = self.cur, self.ev_t
-        rows = np.arange(cur.size)
-        back = ev[rows, cur] > ti
-        if back.any():
-            cur[back] = np.sum(ev[back] <= ti, axis=1) - 1
-        while True:
-            move = ev[rows, cur + 1] <= ti
-            if not move.any():
-                return cur
-            cur += move
-
-    def read(self, t, ti):
-        ti = np.asarray(ti, dtype=float).reshape(-1)
-        m, n = ti.size, self.law.size
-        rows = np.arange(n)
-        c0 = self._locate(ti[0]).copy()
-        nxt = self.ev_t[rows, c0 + 1]
-        if np.all(ti[1:] < nxt.min()) and np.all(ti[1:] >= ti[0]):
-            S = np.broadcast_to(self.ev_s[rows, c0], (m, n))
-            G = np.broadcast_to(self.ev_g[rows, c0], (m, n)) \
-                if self.has_gain else None
-            return S, G
-        S, G = np.empty((m, n)), np.empty((m, n))
-        for r in range(m):
-            c = np.sum(self.ev_t[:, :-1] <= ti[r], axis=1) - 1
-            S[r], G[r] = self.ev_s[rows, c], self.ev_g[rows, c]
-        return S, (G if self.has_gain else None)
-
-    def arrival(self, b):
-        # the first event whose read time is >= b
-        ok = (self.ev_s >= b) & np.isfinite(self.ev_t[:, :-1])
-        first = np.where(ok.any(axis=1), np.argmax(ok, axis=1), -1)
-        out = np.full(self.law.size, np.inf)
-        has = first >= 0
-        out[has] = np.maximum(self.ev_t[np.flatnonzero(has), first[has]], b)
-        return out
 
 
 # --------------------------------------------------------------------------
@@ -741,24 +625,6 @@ def varying_delay(tau: Callable, max_delay: Any, *, min_delay: Any = None,
 def piecewise_delay(times: Any, delays: Any) -> PiecewiseDelay:
     """A delay constant between switch times (see `PiecewiseDelay`)."""
     return PiecewiseDelay(times, delays)
-
-
-def sampled(period: float, *, delay: float = 0.0, offset: float = 0.0,
-            jitter: float = 0.0, loss: float | GilbertElliott = 0.0,
-            on_loss: str = "hold", seed: int | None = None,
-            size: int = 1) -> SampledChannel:
-    """A sampled, lossy link (see `SampledChannel`).
-
-    Examples
-    --------
-    >>> import wavecontrol as wc
-    >>> link = wc.sampled(0.01, delay=0.05, loss=0.1, on_loss='zero',
-    ...                   seed=1)
-    >>> wc.delay(link).nchannels
-    1
-    """
-    return SampledChannel(period, delay=delay, offset=offset, jitter=jitter,
-                          loss=loss, on_loss=on_loss, seed=seed, size=size)
 
 
 # --------------------------------------------------------------------------

@@ -16,7 +16,8 @@ import numpy as np
 import control as ct
 
 from ..core.arrays import real_array
-from ..core.delaysys import DelaySystem, delay
+from ..core.delaysys import DelaySystem
+from ..core.delayblock import delay
 from .system import LinearDelaySystem
 
 __all__ = ["tf", "ss", "exp", "LaplaceTransferFunction"]

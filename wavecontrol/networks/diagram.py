@@ -8,7 +8,9 @@ from __future__ import annotations
 import numpy as np
 import control as ct
 
-from ..core.delaysys import DelaySystem, delay, interconnect
+from ..core.delaysys import DelaySystem
+from ..core.delayblock import delay
+from ..core.connect import interconnect
 from .nodes import _wrap_nlsys
 
 __all__: list[str] = []

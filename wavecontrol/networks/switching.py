@@ -14,6 +14,7 @@ The paper's theorems are for a fixed graph with constant delays: see
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -161,6 +162,11 @@ class SwitchingNetwork:
         `wavecontrol.varying_delay` law for all links.
     schedule : Schedule
         Which mode is active when (`schedule`, `random_schedule`).
+    delays : float, array_like or VaryingDelay, optional
+        The delays of the union's links in every mode, instead of the
+        modes' own (which must then be 0): one value, one per union link
+        (in the order of `links`), or a `wavecontrol.varying_delay` law of
+        one channel (shared) or one per union link.
     name : str, optional
 
     Attributes
@@ -183,7 +189,7 @@ class SwitchingNetwork:
     """
 
     def __init__(self, modes: Sequence[Network], schedule: Schedule, *,
-                 name: str = "switching"):
+                 delays: Any = None, name: str = "switching"):
         if isinstance(modes, Network) or not isinstance(
                 modes, (list, tuple)) or not modes:
             raise TypeError("SwitchingNetwork: modes must be a non-empty "
@@ -229,6 +235,7 @@ class SwitchingNetwork:
             raise ValueError(f"SwitchingNetwork: the schedule names mode "
                              f"{int(bad[0])}, but there are {len(modes)} "
                              f"modes (0..{len(modes) - 1})")
+        delays_given = delays
         self.modes = list(modes)
         self.schedule = schedule
         self.name = name
@@ -262,9 +269,56 @@ class SwitchingNetwork:
                 else:
                     delays[q, u] = net.link_delays[k]
         self._gains = gains
-        self._delay_spec = self._delays(modes, delays, laws)
+        if delays_given is not None:
+            if laws or np.any(delays[np.isfinite(delays)] != 0):
+                raise ValueError("SwitchingNetwork: delays are given both to "
+                                 "the modes and to the SwitchingNetwork; "
+                                 "give them in one place")
+            self._delay_spec = self._common_delays(delays_given)
+        else:
+            self._delay_spec = self._delays(modes, delays, laws)
 
     # ------------------------------------------------------------ structure
+    def _common_delays(self, spec):
+        """The delays given for the union's links: a number or a
+        VaryingDelay (the switch times become its breaks)."""
+        U = len(self._pairs)
+        if isinstance(spec, VaryingDelay):
+            if spec.size not in (1, U):
+                raise ValueError(
+                    f"SwitchingNetwork: the delay law spans {spec.size} "
+                    f"channels for {U} union links; give one of one channel "
+                    "or one per union link (in the order of .links)")
+            new = spec.with_correction(spec.correction)
+            new.breaks = np.union1d(spec.breaks,
+                                    self.schedule.switch_times)
+            return [TimedChannel(new, 0 if spec.size == 1 else u)
+                    for u in range(U)]
+        try:
+            v = np.asarray(spec, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise TypeError("SwitchingNetwork: delays must be a number, one "
+                            "per union link, or a wavecontrol.varying_delay "
+                            f"law; got {type(spec).__name__}") from None
+        if v.size not in (1, U):
+            raise ValueError(f"SwitchingNetwork: {v.size} delays for {U} "
+                             "union links; give one, or one per union link "
+                             "(in the order of .links)")
+        if not np.all(np.isfinite(v)) or np.any(v < 0):
+            raise ValueError(f"SwitchingNetwork: delays must be finite and "
+                             f">= 0; got {v[:5]}")
+        v = np.broadcast_to(v, (U,))
+        if np.all(v == 0):
+            return 0.0
+        if np.any(v == 0):
+            raise ValueError("SwitchingNetwork: give every union link a "
+                             "delay > 0, or every one 0")
+        # a constant per link whose law carries the switch times (landed)
+        pw = PiecewiseDelay(self.schedule.times,
+                            np.repeat(v[None, :], self.schedule.times.size,
+                                      axis=0))
+        return [TimedChannel(pw, u) for u in range(U)]
+
     def _delays(self, modes, delays, laws):
         """The union links' delays spec: one VaryingDelay (with the switch
         times as breaks) or constants per mode as PiecewiseDelay."""
@@ -370,11 +424,11 @@ class SwitchingNetwork:
                              "build exists (path='vectorised')")
         if getattr(self, "_sys", None) is None:
             sched = self.schedule
-            times, modes = sched.times, sched.modes
+            times, modes = sched.times.tolist(), sched.modes.tolist()
 
             def mode_index(t):
-                j = int(np.searchsorted(times, t, side="right")) - 1
-                return int(modes[max(j, 0)])
+                j = bisect.bisect_right(times, t) - 1
+                return modes[max(j, 0)]
             self._sys, _ = _vectorised_core(
                 self.union(), mode_gains=list(self._gains),
                 mode_index=mode_index)

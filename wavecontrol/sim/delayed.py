@@ -159,6 +159,18 @@ class StepReads:
             W = W * G
         return W if t.ndim else W[0]
 
+    def read_channels(self, tt, shift, chans):
+        """Delayed values of the channels `chans` (k,) at per-channel
+        times tt (m, k), the index times moved by `shift` (m, k): the
+        kink sub-steps' reads through the timing laws."""
+        S, G = self.timing.read_channels(tt, tt + shift, chans)
+        SI = S + shift
+        hist = self.hist
+        start = hist.cursor(SI.min(axis=0))
+        W = hist.read_at(S, SI, chans, start) if hist.compiled else \
+            hist(S, SI, start=start, chans=chans)
+        return W if G is None else W * G
+
     def _all_chans(self):
         if getattr(self, "_chans", None) is None:
             self._chans = np.arange(self.nd)

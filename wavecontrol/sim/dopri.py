@@ -65,10 +65,14 @@ class DormandPrince54(Method):
         self._nonstiff = 0
         self._count = 0
 
-    def attempt(self, t, x, k1, h, t_new, reads) -> StepAttempt:
+    def attempt(self, t, x, k1, h, t_new, reads, left=False
+                ) -> StepAttempt:
         p = self.problem
         rhs_out, u_of_t = p.rhs_out, p.u_of_t
         A, C, B = self.A, self.C, self.B
+        # a step landing on a switch of the core: its end stages take the
+        # left limit (the core evaluated an ulp before the switch)
+        te = np.nextafter(t_new, -np.inf) if left else t_new
         K = self.K
         W = reads.stages(self.nodes)
         nfev = 0
@@ -78,12 +82,11 @@ class DormandPrince54(Method):
         for rounds in range(ITERATION_MAX):
             K[0] = k1
             for i in range(1, 6):
-                ti = t + C[i] * h
+                ti = te if left and C[i] == 1.0 else t + C[i] * h
                 xi = x + h * (A[i, :i] @ K[:i])
                 K[i], _ = rhs_out(ti, xi, u_of_t(ti), W[i - 1], False)
             x_new = x + h * (B @ K[:6])
-            k7, yz_new = rhs_out(t_new, x_new, u_of_t(t_new), W[4],
-                                 p.need_out)
+            k7, yz_new = rhs_out(te, x_new, u_of_t(te), W[4], p.need_out)
             K[6] = k7
             nfev += 6
             Qh = K.T @ (h * self.P)

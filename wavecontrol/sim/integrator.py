@@ -266,13 +266,24 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         tblocks = tblocks[0] if tblocks else ()
         # without kink sub-steps (no entry map) only the blocks'
         # independence matters (the Jacobian's sparsity), not time
+        src = () if timing is None else timing.kink_sources
         check_blocks(core_rhs, t0, x, w, sb_, cb_, first_mismatch,
-                     tblocks if Cz is not None else np.unique(sb_))
+                     tblocks if Cz is not None else np.unique(sb_),
+                     horizon=min(1.0, 0.9 * (src[0] - t0)) if len(src)
+                     else 1.0)
         nfev += 7
-    if state_blocks is not None and Cz is not None and timing is None:
-        def read_sub(s_, si_, chans):
+    kink_sources = () if timing is None else timing.kink_sources
+    # times where the core switches (its end stages before them take its
+    # left limit)
+    core_switches = frozenset(np.asarray(kink_sources).tolist())
+    if state_blocks is not None and Cz is not None and (
+            timing is None or timing.splits):
+        def read_sub(tt, shift, chans):
+            if timing is not None:
+                return reads.read_channels(tt, shift, chans)
+            s_ = tt - tau[chans]
             idx = reads.cursor_now()
-            return hist.read_at(s_, si_, chans,
+            return hist.read_at(s_, s_ + shift, chans,
                                 None if idx is None else idx[chans])
         # entries that jump at t0 (a history not continuous with x0)
         z_left = hist(np.full(nd, t0), np.full(nd, t0 - 1e-12 * max(
@@ -280,7 +291,11 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         jumps = np.abs(z_t - z_left) > atol + rtol * np.maximum(
             np.abs(z_left), np.abs(z_t))
         splitter = KinkSplitter(t0, tau, sb_, cb_, Cz, jumps=jumps,
-                                entry_map=entry_map, time_blocks=tblocks)
+                                entry_map=entry_map, time_blocks=tblocks,
+                                arrival=None if timing is None else
+                                timing.arrival, sources=kink_sources,
+                                pair_arrival=None if timing is None else
+                                timing.pair_arrival)
         if splitter.kt.size:
             kinks_until = float(splitter.kt[-1])
     ip = 1                               # next output index
@@ -423,7 +438,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
             t_new = t_next_bp if lands else t + h
             reads.begin(t, h, z_t, allow_inside=h_cap(t) == np.inf,
                         t_new=t_new)
-            att = stepper.attempt(t, x, k1, h, t_new, reads)
+            att = stepper.attempt(t, x, k1, h, t_new, reads,
+                                  left=lands and t_new in core_switches)
             nfev += att.nfev
             if att.failed is not None:
                 if retry(0.5):

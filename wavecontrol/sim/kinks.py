@@ -110,10 +110,21 @@ class KinkSplitter:
         Blocks whose derivative depends on time: they take no sub-steps
         (the sub-steps of a round evaluate the core at one time for blocks
         whose sub-steps start at different times).
+    arrival : callable, optional
+        b -> per channel the time at which it reads b (shape (nd,) for a
+        scalar b, (m, nd) for b of shape (m,)): channels with timing laws;
+        default b + tau.
+    sources : array_like, optional
+        Other times where every state's derivative jumps (switches of the
+        core or of the delays): their kinks are split at too.
+    pair_arrival : callable, optional
+        (b, k) -> for each i the time channel k[i] reads b[i] (with
+        `arrival`; default b + tau[k]).
     """
 
     def __init__(self, t0, tau, state_block, channel_block, Cz, jumps=None,
-                 entry_map=None, time_blocks=()):
+                 entry_map=None, time_blocks=(), arrival=None, sources=(),
+                 pair_arrival=None):
         tau = np.asarray(tau, dtype=float)
         sb = np.asarray(state_block, dtype=np.int64)
         cb = np.asarray(channel_block, dtype=np.int64)
@@ -122,7 +133,15 @@ class KinkSplitter:
         self.sptr, self.sidx = _group(sb, nb)
         self.cptr, self.cidx = _group(cb, nb)
         self.jumps = jumps is not None and bool(np.any(jumps))
-        kt, kb = t0 + tau, cb
+        if arrival is None:
+            def arrival(b):
+                return np.asarray(b, dtype=float)[..., None] + tau if \
+                    np.ndim(b) else b + tau
+        # the kinks: where the derivative jumps at t0 (and at the other
+        # `sources`, e.g. switch times) arrive through each channel
+        src_t = np.concatenate([[t0], np.asarray(sources, dtype=float)])
+        kt = np.asarray(arrival(src_t), dtype=float).reshape(-1)
+        kb = np.tile(cb, src_t.size)
         if self.jumps and entry_map is None:
             raise ValueError("KinkSplitter: jumps need the entry_map (the "
                              "block each channel leaves)")
@@ -135,7 +154,10 @@ class KinkSplitter:
             j, own = _members(self.cptr, self.cidx, src)
             hit = np.asarray(jumps, dtype=bool)[j]
             j, kk = j[hit], k[own[hit]]
-            kt = np.concatenate([kt, t0 + tau[j] + tau[kk]])
+            first = np.asarray(arrival(t0), dtype=float)[j]
+            second = first + tau[kk] if pair_arrival is None else \
+                pair_arrival(first, kk)
+            kt = np.concatenate([kt, second])
             kb = np.concatenate([kb, cb[kk]])
         # blocks whose derivative depends on time step over their kinks
         # (the sub-steps evaluate the core at the step's stage times)
@@ -159,8 +181,9 @@ class KinkSplitter:
 
         `K` are the step's stages (all states), `Wst` its stage reads
         (rows c = C[1:]); ``rhs(ti, x, w)`` the core derivative and
-        ``read(s, s_index, chans)`` the history read of the channels
-        `chans` at times s (m, len(chans)).  None when no kink falls in.
+        ``read(times, shift, chans)`` the delayed values of the channels
+        `chans` at times (m, len(chans)), the index times moved by
+        `shift` (same shape).  None when no kink falls in.
         """
         h = t_new - t
         margin = 1e-9 * h
@@ -188,7 +211,6 @@ class KinkSplitter:
         S, own_s = _members(self.sptr, self.sidx, blocks)
         Ch, own_c = _members(self.cptr, self.cidx, blocks)
         R, own_r = _members(self.rptr, self.ridx, blocks)
-        tau_c = self.tau[Ch]
         xS = x[S].copy()
         kS = K[0][S].copy()
         errS = np.zeros(S.size)
@@ -205,19 +227,17 @@ class KinkSplitter:
             ta_b, tb_b = bounds[:, r], bounds[:, r + 1]
             ta, L = ta_b[own_s[pS]], (tb_b - ta_b)[own_s[pS]]
             ta_c, L_c = ta_b[own_c[pC]], (tb_b - ta_b)[own_c[pC]]
-            s = ta_c[None, :] + C[1:, None] * L_c[None, :] - tau_c[pC]
+            tt = ta_c[None, :] + C[1:, None] * L_c[None, :]
             shift = (0.5 - C[1:, None]) * 1e-9 * L_c[None, :]
             chans = Ch[pC]
-            Wr = read(s, s + shift, chans)
+            Wr = read(tt, shift, chans)
             xs = xS[pS]
             Kr = np.empty((7, pS.size))
             states = S[pS]
             if r and self.jumps:
                 # after a kink that may be a jump of a delayed value: the
                 # derivative from the values on its right
-                s0 = ta_c - tau_c[pC]
-                w0 = read(s0[None, :], s0[None, :] + 0.5e-9 * L_c[None, :],
-                          chans)[0]
+                w0 = read(ta_c[None, :], 0.5e-9 * L_c[None, :], chans)[0]
                 xf[states] = xs
                 wf[:] = Wst[0]
                 wf[chans] = w0
@@ -265,18 +285,19 @@ class KinkSplitter:
 
 
 def check_blocks(rhs, t0, x, w, state_block, channel_block, mismatch,
-                 time_blocks=()):
+                 time_blocks=(), horizon=1.0):
     """Check a ``state_blocks`` declaration at t0 (raises ValueError).
 
     The derivatives of the blocks not in `time_blocks` must not change with
-    time, and the derivatives of one set of blocks must not change when the
+    time (probed up to t0 + `horizon`: a core that switches is
+    time-invariant between its switches), and the derivatives of one set of blocks must not change when the
     states or the received delayed values of the other blocks do (two
     random splits of the blocks, each half perturbed in turn).
     """
     f0 = rhs(t0, x, w)
     sb = np.asarray(state_block)
     fixed = np.flatnonzero(~np.isin(sb, np.asarray(time_blocks, dtype=int)))
-    for dt in (1.0, 0.381966):
+    for dt in (horizon, 0.381966 * horizon):
         k = mismatch(f0[fixed], rhs(t0 + dt, x, w)[fixed]) if fixed.size \
             else None
         if k is not None:

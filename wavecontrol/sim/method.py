@@ -96,7 +96,11 @@ class Method:
     def __init__(self, problem: StepProblem):
         self.problem = problem
 
-    def attempt(self, t, x, k1, h, t_new, reads) -> StepAttempt:
+    def attempt(self, t, x, k1, h, t_new, reads, left=False
+                ) -> StepAttempt:
+        """One step from (t, x) with first stage k1 to t_new (= t + h, or
+        a breakpoint); `left`: the step lands on a switch of the core, and
+        its end stages take the core's left limit there."""
         raise NotImplementedError
 
     def factor(self, err: float, attempt: StepAttempt,

@@ -69,6 +69,7 @@ class RadauIIA5(Method):
 
     def __init__(self, problem):
         super().__init__(problem)
+        self._left = False
         self.J = None
         self.J_current = False
         self.lu_h = None
@@ -101,8 +102,14 @@ class RadauIIA5(Method):
         pw = np.stack([th, th ** 2, th ** 3])
         return (xp[:, None] + Q @ pw).T - x
 
-    def attempt(self, t, x, k1, h, t_new, reads) -> StepAttempt:
+    def attempt(self, t, x, k1, h, t_new, reads, left=False
+                ) -> StepAttempt:
         p = self.problem
+        # a step landing on a switch of the core: its end node takes the
+        # left limit
+        self._left = left
+        if left:
+            t_new = np.nextafter(t_new, -np.inf)
         self._reads = reads
         jac = p.jacobian
         if jac is None:
@@ -159,6 +166,8 @@ class RadauIIA5(Method):
         W = reads.stages(self.nodes)
         F = np.empty((3, nx))
         ch = t + h * self.C
+        if self._left:
+            ch[2] = t_new
         u = [u_of_t(ti) for ti in ch]
         scale = p.atol + p.rtol * np.abs(x)
         old = None

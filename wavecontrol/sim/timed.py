@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.timing import VaryingDelay
+
 __all__ = ["SystemTiming", "propagate_timed"]
 
 
@@ -64,6 +66,12 @@ class SystemTiming:
             self.jumps_back |= bool(real.jumps_back)
         self.events = np.unique(np.concatenate(events)) if events else \
             np.empty(0)
+        # the kink sub-steps (see `kinks`): switch times are where every
+        # derivative may jump; sampled channels jump too often to split
+        self.splits = all(real.splits for real, _, _ in self.groups)
+        src = [real.kink_sources for real, _, _ in self.groups]
+        self.kink_sources = np.unique(np.concatenate(src)) if src else \
+            np.empty(0)
         self.all_one = len(self.groups) == 1 and self.const.size == 0 and \
             self.groups[0][2] is None and np.array_equal(
                 self.groups[0][1], np.arange(nd))
@@ -99,12 +107,77 @@ class SystemTiming:
                 G[:, chans] = g
         return S, G
 
-    def arrival(self, b: float) -> np.ndarray:
-        """Per channel, the first time > b at which it reads b."""
-        out = b + self.tau
+    def read_channels(self, tt, ti, chans):
+        """(S, G) of the channels `chans` (k,) at per-channel times tt
+        (m, k), index times ti (m, k)."""
+        tt = np.asarray(tt, dtype=float)
+        S = np.empty(tt.shape)
+        G = np.ones(tt.shape) if self.has_gain else None
+        pos = self._positions()
+        kind, where = pos[0][chans], pos[1][chans]
+        const = kind < 0
+        if const.any():
+            S[:, const] = tt[:, const] - self.tau[chans[const]]
+        for g, (real, _, _) in enumerate(self.groups):
+            cols = np.flatnonzero(kind == g)
+            if not cols.size:
+                continue
+            s, gg = real.read_at(tt[:, cols], ti[:, cols], where[cols])
+            S[:, cols] = s
+            if gg is not None:
+                assert G is not None
+                G[:, cols] = gg
+        return S, G
+
+    def _positions(self):
+        """Per channel: its group (-1 constant) and index in the law."""
+        if getattr(self, "_pos", None) is None:
+            kind = np.full(self.nd, -1, dtype=np.int64)
+            where = np.zeros(self.nd, dtype=np.int64)
+            for g, (real, chans, idx) in enumerate(self.groups):
+                kind[chans] = g
+                where[chans] = np.arange(chans.size) if idx is None else idx
+            self._pos = (kind, where)
+        return self._pos
+
+    def arrival(self, b):
+        """Per channel, the first time > b at which it reads b: (nd,) for
+        a scalar b, (m, nd) for b of shape (m,) (one per row)."""
+        scalar = np.ndim(b) == 0
+        B = np.atleast_1d(np.asarray(b, dtype=float))
+        out = B[:, None] + self.tau
         for real, chans, idx in self.groups:
-            a = real.arrival(b)
-            out[chans] = a if idx is None else a[idx]
+            a = real.arrival(B)
+            out[:, chans] = a if idx is None else a[:, idx]
+        return out[0] if scalar else out
+
+    def pair_arrival(self, b, k):
+        """For each i, the time channel k[i] reads b[i]."""
+        b = np.asarray(b, dtype=float)
+        k = np.asarray(k, dtype=np.int64)
+        out = b + self.tau[k]
+        kind, where = self._positions()
+        for g, (real, _, _) in enumerate(self.groups):
+            sel = np.flatnonzero(kind[k] == g)
+            if not sel.size:
+                continue
+            size = real.law.size if hasattr(real, "law") else None
+            if isinstance(getattr(real, "law", None), VaryingDelay):
+                # rows of one occurrence per channel: elementwise arrivals
+                w = where[k[sel]]
+                order = np.argsort(w, kind="stable")
+                rank = np.empty(sel.size, dtype=np.int64)
+                ws = w[order]
+                starts = np.r_[0, np.flatnonzero(np.diff(ws)) + 1]
+                rank[order] = np.arange(sel.size) - np.repeat(
+                    starts, np.diff(np.r_[starts, sel.size]))
+                B = np.full((int(rank.max()) + 1, size), float(b.min()))
+                B[rank, w] = b[sel]
+                A = real.arrival(B)
+                out[sel] = A[rank, w]
+            else:
+                for i in sel:
+                    out[i] = real.arrival(float(b[i]))[where[k[i]]]
         return out
 
     def distinct(self) -> int:
@@ -125,10 +198,8 @@ def propagate_timed(t0: float, t_end: float, timing: SystemTiming, *,
     level = {float(t0)}
     tol = 1e-12 * max(1.0, abs(t_end))
     for _ in range(max_level):
-        nxt = set()
-        for b in level:
-            a = timing.arrival(b)
-            nxt.update(float(v) for v in a[np.isfinite(a) & (a <= t_end)])
+        a = timing.arrival(np.array(sorted(level)))
+        nxt = set(a[np.isfinite(a) & (a <= t_end)].tolist())
         if not nxt or len(out) + len(nxt) > max_count:
             break
         out.extend(nxt)

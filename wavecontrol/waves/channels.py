@@ -23,7 +23,9 @@ from typing import Any, Sequence
 import numpy as np
 import control as ct
 
-from ..core.delaysys import DelaySystem, check_delays, delay, interconnect
+from ..core.delaysys import DelaySystem, check_delays
+from ..core.delayblock import delay
+from ..core.connect import interconnect
 from ..core.timing import ChannelTiming, VaryingDelay
 from .transforms import (REFLECTING_FORMS, WAVE_FORMS, check_gain_matrix,
                     check_positive)
