@@ -103,3 +103,16 @@ def nap(x, s):
     """10 x, after sleeping `s` seconds."""
     time.sleep(s)
     return 10 * x
+
+
+def lossy_decay(seed, loss):
+    """x' = -w through a sampled link (period 0.1 s, delay 0.1 s) losing
+    packets at random (zero on loss), x = 1 before 0: x at t = 10 and the
+    realised loss fraction of the link."""
+    link = wc.sampled(0.1, delay=0.1, loss=loss, on_loss="zero", seed=seed)
+    core = ct.nlsys(lambda t, x, u, p: -u[0:1], lambda t, x, u, p: x,
+                    inputs=1, outputs=1, states=1)
+    sys = wc.feedback(core, wc.delay(link), sign=1)
+    r = wc.simulate(sys, [0.0, 10.0], 0, initial_state=1.0, history=1.0)
+    return {"x10": float(r.states[0, -1]),
+            "lost": link.realise(0.0, 10.0).lost_fraction}

@@ -160,3 +160,18 @@ def test_timed_link_network_has_no_theorem():
     cs = wc.certify(sn)
     assert cs.theorem is None and not cs.holds
     assert not cs["mode 0"].holds and not cs["mode 1"].holds
+
+
+def test_delays_given_to_the_switching_network_are_not_certified():
+    # the modes are delay-free, the delays come with the SwitchingNetwork:
+    # no common-metric certificate (it holds for delay-free modes only)
+    ring = wc.Network(wc.ring_graph(4))
+    path = wc.Network([(1, 2), (2, 3), (3, 4)], nodes=ring.nodes)
+    sched = wc.schedule([0, 2, 4], [0, 1, 0])
+    sw = wc.SwitchingNetwork([ring, path], sched, delays=0.2)
+    assert sw.delayed
+    c = wc.certify(sw)
+    assert c.theorem is None and not c.holds
+    free = wc.SwitchingNetwork([ring, path], sched)
+    assert not free.delayed
+    assert wc.certify(free).theorem.startswith("Theorem 2 in a common metric")

@@ -386,3 +386,23 @@ def test_dask_timeout_death_and_unpicklable_results(dask_client):
     assert df.error[good].isna().all()
     assert df.value[good].tolist() == [sweep_funcs.misbehave(x)
                                        for x in [0, 1, 3, 7]]
+
+
+@pytest.mark.slow
+def test_packet_loss_monte_carlo_reproducible_local_and_dask():
+    """Monte Carlo over the seeds of a lossy link: the same table on the
+    local pool, on dask and in this process, and the mean realised loss
+    near the probability (binomial standard error over 40 x 100 packets)."""
+    pytest.importorskip("dask.distributed")
+    pts = {"seed": list(range(40)), "loss": [0.2]}
+    a = wc.sweep(sweep_funcs.lossy_decay, pts, backend="local", n_workers=2)
+    b = wc.sweep(sweep_funcs.lossy_decay, pts, backend="dask", n_workers=2)
+    c = wc.sweep(sweep_funcs.lossy_decay, pts, backend="serial")
+    assert a.error.isna().all()
+    for other in (b, c):
+        pd.testing.assert_frame_equal(a[["x10", "lost"]],
+                                      other[["x10", "lost"]])
+    se = np.sqrt(0.2 * 0.8 / (40 * 100))
+    assert abs(a.lost.mean() - 0.2) < 5 * se
+    # different seeds give different runs
+    assert a.x10.nunique() > 30

@@ -604,6 +604,7 @@ def certify(system_or_network: Any, *, region: Any = None, metric: Any = None,
           under switching is certified only for delay-free modes that all
           meet Theorem 2 (a common metric), never with delays (see
           `contraction.switched`).
+
         Links or channels with timing laws (time-varying, switched,
         sampled delays) are outside the paper's theorems: the certificate
         says so.

@@ -60,8 +60,9 @@ def certify_switching(sw, mode_certs):
     conds.append(Condition("joint connectivity (the union of the modes' "
                            "graphs is connected)", bool(jc.holds),
                            jc.detail, False, jc))
-    delay_free = all(not np.any(q.link_delays > 0) and q.link_timing is None
-                     for q in sw.modes)
+    delay_free = not sw.delayed and all(
+        not np.any(q.link_delays > 0) and q.link_timing is None
+        for q in sw.modes)
     thm2 = all(c.holds and str(c.theorem).startswith("Theorem 2")
                for c in mode_certs)
     notes = ["the modes' theorems are for a fixed graph: each one holds "

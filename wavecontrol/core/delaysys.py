@@ -19,7 +19,6 @@ below this module; the delay block is in `delayblock`, `interconnect` in
 from __future__ import annotations
 
 from typing import Any
-from numpy.typing import ArrayLike
 
 import copy
 import sys as _sys
@@ -143,7 +142,7 @@ class DelaySystem(ct.InputOutputSystem):
     whether it does.
     """
 
-    def __init__(self, core: Any, delays: ArrayLike, *,
+    def __init__(self, core: Any, delays: Any, *,
                  name: str | None = None, shared_entries: Any = None,
                  entry_map: Any = None, state_output_map: Any = None,
                  state_blocks: Any = None, linear_core: bool = False):

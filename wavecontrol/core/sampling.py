@@ -283,6 +283,22 @@ def sampled(period: float, *, delay: float = 0.0, offset: float = 0.0,
             size: int = 1) -> SampledChannel:
     """A sampled, lossy link (see `SampledChannel`).
 
+    Parameters
+    ----------
+    period : float
+        Sampling period (> 0).
+    delay, offset, jitter : float, optional
+        Transport delay (>= 0), time of one sampling instant, largest extra
+        delay of a packet (>= 0).
+    loss : float or GilbertElliott, optional
+        Bernoulli loss probability in [0, 1], or a burst model.
+    on_loss : {'hold', 'zero'}, optional
+        The receiver's choice on a lost packet.
+    seed : int, optional
+        Seed of the draws (one is drawn and kept in ``.seed`` if None).
+    size : int, optional
+        Number of channels, drawn independently.
+
     Examples
     --------
     >>> import wavecontrol as wc

@@ -39,8 +39,7 @@ import numpy as np
 from .arrays import real_array
 
 __all__ = ["ChannelTiming", "VaryingDelay", "PiecewiseDelay",
-           "TimedChannel", "Realised", "varying_delay", "piecewise_delay",
-           "split_channel_delays", "channel_list"]
+           "TimedChannel", "varying_delay", "piecewise_delay"]
 
 
 # --------------------------------------------------------------------------
@@ -162,15 +161,11 @@ class Realised:
         inside of the step) that select the side of an event."""
         raise NotImplementedError
 
-    def arrival(self, b: float) -> np.ndarray:
+    def arrival(self, b) -> np.ndarray:
         """First t > b with s_k(t) >= b, per channel: where a breakpoint
-        at b reaches the channel's output."""
+        at b reaches the channel's output; shape (size,) for a scalar b,
+        (m, size) for b of shape (m,)."""
         raise NotImplementedError
-
-    def check_step(self, t0: float, t1: float, s0: np.ndarray,
-                   s1: np.ndarray, where: Callable[[int], str]) -> None:
-        """Called for each accepted step with the read times at its ends
-        (right side at t0, left side at t1)."""
 
 
 class VaryingDelay(ChannelTiming):
@@ -204,8 +199,9 @@ class VaryingDelay(ChannelTiming):
     tau(t) <= 0 or tau'(t) >= 1 during a run is an error naming the
     channel and the time: tau' >= 1 would make the channel read backwards
     in time (a signal overtaking itself).  The condition tau' < 1 is
-    checked where tau' is evaluated (with `derivative` or `correction`)
-    and, always, as an increase of the read time over every step.
+    checked where tau' is evaluated (with `correction`) and, always, as
+    an increase of the read time across the stages of every step (a
+    slope >= 1 that stays between two stage times goes unseen).
     """
 
     kind = "time-varying delay"
@@ -366,7 +362,7 @@ class _RealisedVarying(Realised):
         if bad.any():
             r, k = np.argwhere(bad)[0]
             raise ValueError(f"{where(k)}: the time-varying delay tau(t) = "
-                             f"{d[r, k]:.6g} at t = {t[r]:.6g}; a delay must "
+                             f"{d[r, k]:.6g} at t = {_time(t, r, k):.6g}; a delay must "
                              "be finite and > 0")
         if not bounds:
             return
@@ -376,7 +372,7 @@ class _RealisedVarying(Realised):
         if over.any():
             r, k = np.argwhere(over)[0]
             raise ValueError(f"{where(k)}: tau(t) = {d[r, k]:.6g} at t = "
-                             f"{t[r]:.6g} exceeds max_delay = "
+                             f"{_time(t, r, k):.6g} exceeds max_delay = "
                              f"{mx[k]:.6g}; raise max_delay")
         under = d < mn * (1 - 1e-12)
         if under.any():
@@ -385,7 +381,7 @@ class _RealisedVarying(Realised):
                     "the least delay found on a grid of the run; give "
                     "min_delay")
             raise ValueError(f"{where(k)}: tau(t) = {d[r, k]:.6g} at t = "
-                             f"{t[r]:.6g} is below {mn[k]:.6g} "
+                             f"{_time(t, r, k):.6g} is below {mn[k]:.6g} "
                              f"({hint})")
 
     def _check_slope(self, t, dd, where):
@@ -393,7 +389,7 @@ class _RealisedVarying(Realised):
         if bad.any():
             r, k = np.argwhere(bad)[0]
             raise ValueError(f"{where(k)}: tau'(t) = {dd[r, k]:.6g} >= 1 at "
-                             f"t = {t[r]:.6g}: the channel would read "
+                             f"t = {_time(t, r, k):.6g}: the channel would read "
                              "backwards in time (a delay must grow slower "
                              "than time passes)")
 
@@ -420,15 +416,6 @@ class _RealisedVarying(Realised):
         dd = self.law.slopes(t)
         self._check_slope(t, dd, self.where)
         return S, np.sqrt(1.0 - dd)
-
-    def check_step(self, t0, t1, s0, s1, where):
-        bad = s1 <= s0
-        if t1 > t0 and bad.any():
-            k = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"{where(k)}: tau'(t) >= 1 in [{t0:.6g}, "
-                             f"{t1:.6g}] (the read time went from "
-                             f"{s0[k]:.6g} to {s1[k]:.6g}): the channel would "
-                             "read backwards in time")
 
     def arrival(self, b):
         """Per channel the time t with t - tau(t) = b (b scalar, (m,) one
@@ -488,19 +475,23 @@ class _RealisedVarying(Realised):
 
     def read_at(self, T, TI, idx):
         law = self.law
-        m = T.shape[0]
         full = np.repeat(T[:, :1], law.size, axis=1)
         full[:, idx] = T
         d = law._eval_at(law.tau, full, "tau")[:, idx]
-        self._check(T[:, 0], d, lambda j: self.where(int(idx[j])),
-                    idx=idx)
+        self._check(T, d, lambda j: self.where(int(idx[j])), idx=idx)
         S = T - d
         if not law.correction:
             return S, None
         dd = (law._eval_at(law.derivative, full, "derivative")
               if law.derivative is not None else _central(law, full))
-        del m
-        return S, np.sqrt(np.maximum(1.0 - dd[:, idx], 0.0))
+        dd = dd[:, idx]
+        self._check_slope(T, dd, lambda j: self.where(int(idx[j])))
+        return S, np.sqrt(1.0 - dd)
+
+
+def _time(t, r, k):
+    """Entry (r, k) of times t given per row (m,) or per entry (m, k)."""
+    return float(t[r, k] if np.ndim(t) == 2 else t[r])
 
 
 def _central(law, T):
@@ -608,6 +599,21 @@ def varying_delay(tau: Callable, max_delay: Any, *, min_delay: Any = None,
     """A time-varying delay law tau(t) (see `VaryingDelay`), to give to
     `delay`, to a wave channel or to a network's links.
 
+    Parameters
+    ----------
+    tau : callable
+        tau(t) in seconds, one value or one per channel.
+    max_delay : float or array_like
+        Bound on tau (one per channel sets the law's size).
+    min_delay : float or array_like, optional
+        Known lower bound (> 0).
+    derivative : callable, optional
+        tau'(t), exact (else central differences).
+    correction : bool, optional
+        Scale reads by sqrt(1 - tau'(t)) (wave-channel passivity).
+    breaks : array_like, optional
+        Times the steps land on.
+
     Examples
     --------
     >>> import numpy as np, wavecontrol as wc
@@ -623,7 +629,23 @@ def varying_delay(tau: Callable, max_delay: Any, *, min_delay: Any = None,
 
 
 def piecewise_delay(times: Any, delays: Any) -> PiecewiseDelay:
-    """A delay constant between switch times (see `PiecewiseDelay`)."""
+    """A delay constant between switch times (see `PiecewiseDelay`).
+
+    Parameters
+    ----------
+    times : array_like
+        Increasing switch times.
+    delays : array_like
+        One delay per interval (len(times),), or per interval and channel
+        (len(times), size).
+
+    Examples
+    --------
+    >>> import wavecontrol as wc
+    >>> law = wc.piecewise_delay([0.0, 2.0], [0.5, 0.2])
+    >>> law.delay_at(1.0), law.delay_at(3.0)
+    (array([0.5]), array([0.2]))
+    """
     return PiecewiseDelay(times, delays)
 
 
@@ -662,7 +684,8 @@ def split_channel_delays(delays: Any):
         isinstance(delays, np.ndarray) else list(delays)
     if not any(isinstance(e, (TimedChannel, ChannelTiming)) for e in items):
         return None, None
-    vals, timing = [], []
+    vals: list[Any] = []
+    timing: list[TimedChannel | None] = []
     for e in items:
         if isinstance(e, ChannelTiming):
             for j in range(e.size):

@@ -359,6 +359,11 @@ class Network:
         T = self.link_delays
         dl = (f"delays in [{T.min():g}, {T.max():g}]" if T.size else
               "no links")
+        if self.link_timing is not None:
+            kinds = sorted({tc.law.kind for tc in self.link_timing
+                            if tc is not None})
+            dl += f" ({', '.join(kinds)}: bounds)"
+
         kind = f"discrete (dt={self.dt})" if self._discrete else "continuous"
         return (f"<Network {self.name}: {self.n} nodes, {self.nlinks} links "
                 f"({'directed' if self.directed else 'two-way'}), m={self.m},"

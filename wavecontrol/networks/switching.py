@@ -371,6 +371,14 @@ class SwitchingNetwork:
                 for u in range(len(self._pairs))]
 
     @property
+    def delayed(self) -> bool:
+        """Whether some link of the union has a delay (in some mode, or
+        given to the SwitchingNetwork)."""
+        spec = self._delay_spec
+        return not (isinstance(spec, float) and spec == 0.0) and any(
+            not (isinstance(e, float) and e == 0.0) for e in spec)
+
+    @property
     def n(self) -> int:
         return self.modes[0].n
 

@@ -266,11 +266,11 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         tblocks = tblocks[0] if tblocks else ()
         # without kink sub-steps (no entry map) only the blocks'
         # independence matters (the Jacobian's sparsity), not time
-        src = () if timing is None else timing.kink_sources
+        src = np.empty(0) if timing is None else timing.kink_sources
         check_blocks(core_rhs, t0, x, w, sb_, cb_, first_mismatch,
                      tblocks if Cz is not None else np.unique(sb_),
-                     horizon=min(1.0, 0.9 * (src[0] - t0)) if len(src)
-                     else 1.0)
+                     horizon=min(1.0, 0.9 * (float(src[0]) - t0))
+                     if src.size else 1.0)
         nfev += 7
     kink_sources = () if timing is None else timing.kink_sources
     # times where the core switches (its end stages before them take its
