@@ -362,8 +362,8 @@ class _RealisedVarying(Realised):
         if bad.any():
             r, k = np.argwhere(bad)[0]
             raise ValueError(f"{where(k)}: the time-varying delay tau(t) = "
-                             f"{d[r, k]:.6g} at t = {_time(t, r, k):.6g}; a delay must "
-                             "be finite and > 0")
+                             f"{d[r, k]:.6g} at t = {_time(t, r, k):.6g}; a "
+                             "delay must be finite and > 0")
         if not bounds:
             return
         mx = law.max_delay if idx is None else law.max_delay[idx]
@@ -389,9 +389,9 @@ class _RealisedVarying(Realised):
         if bad.any():
             r, k = np.argwhere(bad)[0]
             raise ValueError(f"{where(k)}: tau'(t) = {dd[r, k]:.6g} >= 1 at "
-                             f"t = {_time(t, r, k):.6g}: the channel would read "
-                             "backwards in time (a delay must grow slower "
-                             "than time passes)")
+                             f"t = {_time(t, r, k):.6g}: the channel would "
+                             "read backwards in time (a delay must grow "
+                             "slower than time passes)")
 
     def read(self, t, ti):
         t = np.asarray(t, dtype=float).reshape(-1)
@@ -440,7 +440,7 @@ class _RealisedVarying(Realised):
         tb = np.clip(ta - ga, lo, hi)
         gb = g(tb)
         for _ in range(12):
-            tol = 4e-16 * np.maximum(1.0, np.abs(tb))
+            tol = 2e-15 * np.maximum(1.0, np.abs(tb))
             if np.all(np.abs(gb) <= tol):
                 return tb[0] if scalar else tb
             with np.errstate(all="ignore"):
@@ -467,7 +467,7 @@ class _RealisedVarying(Realised):
                             np.where(pos, glo * 0.5, glo))
             lo, glo, ghi = (np.where(pos, lo, t), np.where(pos, glo, gt),
                             np.where(pos, ghi, ghi * 0.5))
-            tol = 4e-16 * np.maximum(1.0, np.abs(t))
+            tol = 2e-15 * np.maximum(1.0, np.abs(t))
             done |= (np.abs(gt) <= tol) | (hi - lo <= tol)
             if done.all():
                 break

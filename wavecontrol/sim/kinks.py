@@ -290,9 +290,10 @@ def check_blocks(rhs, t0, x, w, state_block, channel_block, mismatch,
 
     The derivatives of the blocks not in `time_blocks` must not change with
     time (probed up to t0 + `horizon`: a core that switches is
-    time-invariant between its switches), and the derivatives of one set of blocks must not change when the
-    states or the received delayed values of the other blocks do (two
-    random splits of the blocks, each half perturbed in turn).
+    time-invariant between its switches), and the derivatives of one set
+    of blocks must not change when the states or the received delayed
+    values of the other blocks do (two random splits of the blocks, each
+    half perturbed in turn).
     """
     f0 = rhs(t0, x, w)
     sb = np.asarray(state_block)
