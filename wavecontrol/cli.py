@@ -33,7 +33,10 @@ def main(argv: list[str] | None = None) -> int:
                        help="file format of the figures (default: png)")
     a = ap.parse_args(argv)
     if a.command == "list":
-        for n, title in paper.entries().items():
+        for n, title in paper.entries(extensions=False).items():
+            print(f"{n:24s} {title}")
+        print("\nextensions (beyond the paper)")
+        for n, title in paper.extensions().items():
             print(f"{n:24s} {title}")
         return 0
     try:

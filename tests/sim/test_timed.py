@@ -596,3 +596,28 @@ def test_unseeded_run_repeated_from_recorded_seed():
                        on_loss="zero", seed=law.seed)
     y2 = wc.simulate(loop(-K, again), T, 0, **kw).states[0]
     np.testing.assert_array_equal(y1, y2)
+
+
+def test_sampled_reflecting_lines_on_one_clock_do_not_stall():
+    """Two sampled wave lines whose send instants meet the jumps of the
+    waves they sample (delay a multiple of the period, one clock): a
+    sample at a jump holds the value after it, whichever step reads it,
+    so the adaptive run finishes and agrees with fixed steps on the
+    sampling grid (steps of a tenth of the period land on every event)."""
+    from wavecontrol.waves.channels import couple, wave_channel
+
+    def mass(name, inputs):
+        return ct.nlsys(lambda t, s, u, p: [s[1], sum(u) - 2.0 * s[1]],
+                        None, states=["x", "v"], inputs=inputs,
+                        outputs=["x", "v"], name=name)
+    ch = wave_channel("scattering", 1.0, 1.0,
+                      T12=wc.sampled(0.05, delay=0.2, seed=1),
+                      T21=wc.sampled(0.05, delay=0.2, seed=2), b=10.0)
+    sys = couple(mass("m1", ["tau", "F"]), mass("m2", ["tau"]), ch,
+                 x1="v", x2="v")
+    T = np.linspace(0, 1, 11)
+    r = wc.simulate(sys, T, inputs=lambda t: [1.0], max_steps=3000)
+    assert r.success, r.message
+    ref = wc.simulate(sys, T, inputs=lambda t: [1.0], fixed_step=0.005)
+    # fixed dopri5 steps of 5 ms on piecewise-smooth dynamics: ~1e-9
+    np.testing.assert_allclose(r.states, ref.states, atol=1e-6)

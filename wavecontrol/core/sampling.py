@@ -160,6 +160,7 @@ class SampledChannel(ChannelTiming):
 class _RealisedSampled(Realised):
     jumps_back = False
     splits = False
+    samples = True
 
     def __init__(self, law: SampledChannel, t0, t_end):
         self.law = law
@@ -178,8 +179,9 @@ class _RealisedSampled(Realised):
         else:
             lost = np.zeros((n, npk), dtype=bool)
         lost &= arrive > t0
-        self.lost_fraction = float(lost[arrive > t0].mean()) if np.any(
-            arrive > t0) else 0.0
+        # the fraction lost of the packets due in the run, (t0, t_end]
+        due = (arrive > t0) & (arrive <= t_end)
+        self.lost_fraction = float(lost[due].mean()) if due.any() else 0.0
         zero = law.on_loss == "zero"
         self.has_gain = zero and law.lossy
         ev_t, ev_s, ev_g = [], [], []

@@ -143,6 +143,10 @@ class Realised:
     events: np.ndarray
     jumps_back = False
     has_gain = False
+    #: the read times are sample instants: their values are read from the
+    #: right (a sample taken at an instant where the entry jumps holds
+    #: the value after the jump, whatever step reads it)
+    samples = False
     #: whether kink sub-steps may be used (events few), and the times
     #: where every derivative may jump (switches)
     splits = True

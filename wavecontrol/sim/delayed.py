@@ -149,7 +149,7 @@ class StepReads:
         tt = np.atleast_1d(t)
         sh = np.broadcast_to(np.atleast_1d(shift), tt.shape)
         S, G = self.timing.read(tt, tt + sh)
-        SI = S + sh[:, None]
+        SI = self.timing.index_times(S, sh[:, None])
         start = hist.cursor(SI.min(axis=0))
         if hist.compiled:
             W = hist.read_at(S, SI, self._all_chans(), start)
@@ -164,7 +164,7 @@ class StepReads:
         times tt (m, k), the index times moved by `shift` (m, k): the
         kink sub-steps' reads through the timing laws."""
         S, G = self.timing.read_channels(tt, tt + shift, chans)
-        SI = S + shift
+        SI = self.timing.index_times(S, shift, chans)
         hist = self.hist
         start = hist.cursor(SI.min(axis=0))
         W = hist.read_at(S, SI, chans, start) if hist.compiled else \

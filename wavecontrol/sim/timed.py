@@ -72,6 +72,13 @@ class SystemTiming:
         src = [real.kink_sources for real, _, _ in self.groups]
         self.kink_sources = np.unique(np.concatenate(src)) if src else \
             np.empty(0)
+        # channels read at sample instants, from the right
+        self.right = np.zeros(nd, dtype=bool)
+        for real, chans, _ in self.groups:
+            if real.samples:
+                self.right[chans] = True
+        if not self.right.any():
+            self.right = None
         self.all_one = len(self.groups) == 1 and self.const.size == 0 and \
             self.groups[0][2] is None and np.array_equal(
                 self.groups[0][1], np.arange(nd))
@@ -106,6 +113,17 @@ class SystemTiming:
                 assert G is not None
                 G[:, chans] = g
         return S, G
+
+    def index_times(self, S, shift, chans=None):
+        """The index times of reads at S (m, k): S moved by `shift`
+        (towards the inside of the reading step), and sample instants just
+        after themselves."""
+        SI = S + shift
+        if self.right is not None:
+            r = self.right if chans is None else self.right[chans]
+            if r.any():
+                SI[:, r] = np.nextafter(S[:, r], np.inf)
+        return SI
 
     def read_channels(self, tt, ti, chans):
         """(S, G) of the channels `chans` (k,) at per-channel times tt
