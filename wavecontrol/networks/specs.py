@@ -10,11 +10,10 @@ from dataclasses import dataclass
 from typing import Any, Callable, Hashable, Mapping, Sequence
 
 import numpy as np
-
-from ..core.timing import ChannelTiming, TimedChannel
 import control as ct
 
 from ..core.delaysys import DelaySystem, _as_iosystem
+from ..core.timing import ChannelTiming, TimedChannel
 from .nodes import _dt_key
 
 __all__ = ["Link", "Leader"]
@@ -197,7 +196,7 @@ def _split_link_timing(spec, L, what, disc, links):
     """(spec with numbers in place of timing laws, per-link timing tuple
     or None): a law spanning one channel (shared by every link) or one per
     link, or a dict / sequence whose values may be laws or numbers."""
-    def entry(v, k, name):
+    def entry(v, name):
         if isinstance(v, TimedChannel):
             return float(v), v
         if isinstance(v, ChannelTiming):
@@ -220,7 +219,7 @@ def _split_link_timing(spec, L, what, disc, links):
             v, (ChannelTiming, TimedChannel)) for v in spec.values()):
         vals, tim = {}, {}
         for key, v in spec.items():
-            vals[key], tim[key] = entry(v, None, f"link {key!r}")
+            vals[key], tim[key] = entry(v, f"link {key!r}")
         vals = _parse_delays(vals, L, what, disc, links)
         timing = [None] * L
         for key, tc in tim.items():
@@ -232,7 +231,7 @@ def _split_link_timing(spec, L, what, disc, links):
         if len(spec) != L:
             raise ValueError(f"{what} has {len(spec)} entries; expected one "
                              f"per link ({L}, in link order)")
-        pairs = [entry(v, k, links.name(k)) for k, v in enumerate(spec)]
+        pairs = [entry(v, links.name(k)) for k, v in enumerate(spec)]
         vals = np.array([float(a) for a, _ in pairs])
         timing = tuple(tc for _, tc in pairs)
     else:

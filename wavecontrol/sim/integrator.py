@@ -161,7 +161,10 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         do not smooth out).
     timing : timed.SystemTiming, optional
         The channels' timing laws (w_k = g_k(t) z_k(s_k(t))); their events
-        must be among `breakpoints`.  No kink sub-steps then.
+        must be among `breakpoints`.  The kink sub-steps then take the
+        kinks' arrivals through the laws, from t0 and from the switch
+        times (none for sampled channels, whose events are too many); a
+        step landing on a switch evaluates the core's left limit there.
     entry_map : scipy.sparse matrix (nd, nx), optional
         z = entry_map @ x (declared by the system, checked at t0): the
         channel pieces are then the states' dense output mapped, exactly,
