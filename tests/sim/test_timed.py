@@ -621,3 +621,20 @@ def test_sampled_reflecting_lines_on_one_clock_do_not_stall():
     ref = wc.simulate(sys, T, inputs=lambda t: [1.0], fixed_step=0.005)
     # fixed dopri5 steps of 5 ms on piecewise-smooth dynamics: ~1e-9
     np.testing.assert_allclose(r.states, ref.states, atol=1e-6)
+
+
+def test_step_response_and_step_info_of_a_timed_loop():
+    """The automatic horizon of a loop with a time-varying delay is taken
+    at the law's bound, and step_info reads the final value from the run
+    (no DC gain through a timing law): the steady state is the delay-free
+    closed loop's K / (1 + K) = 2/3 (a constant passes any delay)."""
+    P = ct.tf(1, [1, 1])
+    law = wc.varying_delay(lambda t: 0.1 + 0.05 * np.sin(t),
+                           max_delay=0.15, min_delay=0.05)
+    T = wc.feedback(2 * P * wc.delay(law), 1)
+    r = wc.step_response(T)
+    assert r.time[-1] > 1.0 and r.success
+    info = wc.step_info(T, 15)
+    # rtol 1e-6 on a loop settled to exp(-3 * 15)
+    assert abs(info["SteadyStateValue"] - 2 / 3) < 1e-5
+    assert info["Overshoot"] < 1.0

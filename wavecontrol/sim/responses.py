@@ -131,6 +131,10 @@ def _ideal_tfinal_and_dt(dsys, func):
             "whose core is non-linear (the rule uses the characteristic "
             "roots of a linear system); give timepts (an array, or the "
             "final time as a number)")
+    if getattr(dsys, "timing", None) is not None:
+        # time-varying / sampled channels: the horizon of the diagram at
+        # the laws' bounds (a rule of thumb, as for constant delays)
+        dsys = dsys.with_delays(dsys.delays)
     discrete = dsys.isdtime(strict=True)
     h = _sample_time(dsys) if discrete else 0.0
     tau = np.asarray(dsys.delays, float) * (h if discrete else 1.0)
@@ -778,7 +782,10 @@ def step_info(
                              params=params)
         T, Y = resp.t, resp.y
         siso = sysdata.issiso()
-        last = _dc_gain(sysdata) if _is_linear(sysdata) else Y[:, :, -1]
+        # (timed channels: no DC gain; the last value, as for a
+        # non-linear core)
+        last = _dc_gain(sysdata) if _is_linear(sysdata) and getattr(
+            sysdata, "timing", None) is None else Y[:, :, -1]
     elif isinstance(sysdata, ct.InputOutputSystem):
         return ct.step_info(sysdata, T, timepts_num=T_num,
                             final_output=yfinal, params=params, **opts)
