@@ -4,6 +4,7 @@ timing law (see `timing`)."""
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -235,6 +236,7 @@ class _RealisedSampled(Realised):
             + 1e-12
         self.min_age = np.full(n, d)
         self.cur = np.zeros(n, dtype=np.int64)
+        self._grid: list | None = None
 
     def _locate(self, ti):
         """Interval index per channel at index time ti (cursor walk)."""
@@ -252,6 +254,16 @@ class _RealisedSampled(Realised):
     def read(self, t, ti):
         ti = np.asarray(ti, dtype=float).reshape(-1)
         m, n = ti.size, self.law.size
+        if self.shared:
+            # one clock for all channels: the interval by bisection
+            if self._grid is None:
+                self._grid = self.ev_t[0].tolist()
+            lo = bisect.bisect_right(self._grid, float(ti.min())) - 1
+            if bisect.bisect_right(self._grid, float(ti.max())) - 1 == lo:
+                S = np.broadcast_to(self.ev_s[:, lo], (m, n))
+                G = np.broadcast_to(self.ev_g[:, lo], (m, n)) \
+                    if self.has_gain else None
+                return S, G
         rows = np.arange(n)
         c0 = self._locate(ti[0]).copy()
         nxt = self.ev_t[rows, c0 + 1]
