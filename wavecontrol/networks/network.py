@@ -514,7 +514,11 @@ class Network:
         documents (dicts, node-only vectors, the leaders' initial states).
         `wavecontrol.simulate(net, ...)` calls this, so its result is that
         of ``net.simulate(...)``."""
-        sys = self.system(path)
+        return (self.system(path),) + self._expanded(initial_state, history)
+
+    def _expanded(self, initial_state, history):
+        """(initial_state, history) as full state vectors (see
+        `__delay_system__`)."""
         if initial_state is not None:
             initial_state = self._full_state(initial_state, "initial_state")
         if history is not None and not callable(history):
@@ -524,7 +528,7 @@ class Network:
             if lead:
                 nxn = self.nstates - sum(v.size for v in lead)
                 initial_state = np.concatenate([np.zeros(nxn)] + lead)
-        return sys, initial_state, history
+        return initial_state, history
 
 
 # --------------------------------------------------------------------------

@@ -463,18 +463,10 @@ class SwitchingNetwork:
 
     def __delay_system__(self, initial_state=None, history=None, *,
                          path: str = "vectorised"):
-        base = self.modes[0]
-        sys = self.system(path)
-        if initial_state is not None:
-            initial_state = base._full_state(initial_state, "initial_state")
-        if history is not None and not callable(history):
-            history = base._full_state(history, "history")
-        if initial_state is None and history is None:
-            lead = [ls.x0 for ls in base._leaders if ls.kind == "sys"]
-            if lead:
-                nxn = base.nstates - sum(v.size for v in lead)
-                initial_state = np.concatenate([np.zeros(nxn)] + lead)
-        return sys, initial_state, history
+        """``(system, initial_state, history)`` as `simulate` takes them
+        (the states expanded as the modes' `Network` does)."""
+        return (self.system(path),) + self.modes[0]._expanded(
+            initial_state, history)
 
     def _by_intervals(self, sys, timepts, x0, history, kwargs):
         """No delay lines: one run per interval between switches, each

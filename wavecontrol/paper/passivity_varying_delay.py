@@ -26,6 +26,7 @@ import control as ct
 import wavecontrol as wc
 from ..waves.channels import couple, wave_channel
 from ..waves.energy import channel_energy
+from .teleoperation import master as _teleoperation_master
 
 M, B, K = 1.0, 0.5, 4.0    # masses (kg), damping (N s/m), slave spring (N/m)
 WAVE_B = 1.0               # wave impedance b
@@ -50,9 +51,8 @@ def operator_force(t):
 
 
 def master(name="master"):
-    return ct.nlsys(lambda t, s, u, p: [s[1], (u[1] + u[0] - B * s[1]) / M],
-                    None, states=["x", "v"], inputs=["tau", "Fh"],
-                    outputs=["x", "v"], name=name)
+    """The teleoperation example's master with this entry's damping."""
+    return _teleoperation_master(name, damping=B)
 
 
 def slave(name="slave"):

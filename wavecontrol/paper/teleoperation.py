@@ -31,10 +31,12 @@ def operator_force(t):
     return F0 * (0.5 - 0.5 * np.cos(np.pi * t / 2)) if t < 2 else F0
 
 
-def master(name="master"):
-    return ct.nlsys(lambda t, s, u, p: [s[1], (u[1] + u[0] - B * s[1]) / M],
-                    None, states=["x", "v"], inputs=["tau", "Fh"],
-                    outputs=["x", "v"], name=name)
+def master(name="master", damping=B):
+    """The master mass pushed by the operator (inputs tau, Fh)."""
+    return ct.nlsys(
+        lambda t, s, u, p: [s[1], (u[1] + u[0] - damping * s[1]) / M],
+        None, states=["x", "v"], inputs=["tau", "Fh"], outputs=["x", "v"],
+        name=name)
 
 
 def slave(name="slave"):
