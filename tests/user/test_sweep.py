@@ -138,6 +138,16 @@ def test_chain_monte_carlo_same_on_local_and_dask_and_reproducible():
 posix = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 
 
+@pytest.fixture
+def python_sigint():
+    """Python's own SIGINT handler for the test (a job started in the
+    background by a non-interactive shell inherits SIGINT ignored, and
+    Ctrl-C then never reaches Python at all)."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 def _our_workers():
     return [p for p in mp.active_children()
             if p.name == "wavecontrol-sweep-worker"]
@@ -189,7 +199,8 @@ def test_no_point_waits_behind_a_long_one_while_a_worker_is_idle():
 
 
 @posix
-def test_ctrl_c_stops_at_once_and_returns_the_points_done(monkeypatch):
+def test_ctrl_c_stops_at_once_and_returns_the_points_done(monkeypatch,
+                                                          python_sigint):
     # one worker, sent one point at a time: points 0 and 1 are done when
     # point 2 sends SIGINT to this process (as Ctrl-C would) and then hangs
     monkeypatch.setattr(SWEEP, "_AHEAD_BELOW", 0.0)
@@ -207,7 +218,8 @@ def test_ctrl_c_stops_at_once_and_returns_the_points_done(monkeypatch):
 
 
 @posix
-def test_ctrl_c_seen_when_the_system_hands_it_to_another_thread():
+def test_ctrl_c_seen_when_the_system_hands_it_to_another_thread(
+        python_sigint):
     # (as in a notebook kernel, which has several threads): the sweep's main
     # thread, waiting for the workers, must still see it at once
     def ctrl_c_here():
@@ -338,7 +350,8 @@ def dask_client():
 
 @posix
 @pytest.mark.slow
-def test_dask_ctrl_c_returns_the_points_done(dask_client, tmp_path):
+def test_dask_ctrl_c_returns_the_points_done(dask_client, tmp_path,
+                                            python_sigint):
     # point 2 sends Ctrl-C to this process after a second, time enough for
     # the other worker to finish some of the other points, and hangs (on a
     # cluster of the user's, cancelling does not stop it: the test releases
