@@ -180,7 +180,11 @@ class VaryingDelay(ChannelTiming):
     tau : callable
         ``tau(t)`` in seconds; a scalar, or one value per channel.  Called
         with an array of times of shape (m, 1) when it broadcasts (numpy
-        functions do), else once per time.
+        functions do), else once per time; where each channel needs its
+        own time (the arrivals of breakpoints, kink sub-steps), with an
+        array of shape (m, size), entry (r, k) channel k's time, when that
+        gives what calls at one time give (checked once), else once per
+        distinct time.
     max_delay : float or array_like
         Bound: tau(t) <= max_delay (checked at every read).  It sets how
         much history is kept.
