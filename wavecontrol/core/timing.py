@@ -261,9 +261,9 @@ class VaryingDelay(ChannelTiming):
         if mode is not False:
             try:
                 with np.errstate(all="ignore"):
-                    v = np.broadcast_to(np.asarray(fn(t[:, None]),
-                                                   dtype=float),
-                                        (m, self.size))
+                    v = np.asarray(fn(t[:, None]), dtype=float)
+                if v.shape != (m, self.size):
+                    v = np.broadcast_to(v, (m, self.size))
             except Exception:
                 v = None
             if v is not None and mode is None:
@@ -354,17 +354,24 @@ class _RealisedVarying(Realised):
         self.events = b[(b > t0) & (b < t_end)]
         self.kink_sources = self.events
         self.where: Callable[[int], str] = lambda k: f"channel {k}"
+        # the bounds every channel meets (the checks' quick path)
+        self._lo_all = float(self.min_age.max()) * (1 - 1e-12)
+        self._hi_all = float(law.max_delay.min()) * (1 + 1e-12)
 
     def _check(self, t, d, where, bounds=True, idx=None):
         law = self.law
         if bounds and d.size:
-            # the usual case in two reductions: every value within bounds
-            # (a NaN fails the comparisons)
+            # the usual case in two reductions: every value within the
+            # tightest bounds of all channels (a NaN fails the comparisons)
+            lo, hi = d.min(), d.max()
+            if lo >= self._lo_all and lo > 0 and hi <= self._hi_all:
+                return
+            # channels with bounds of their own: per channel
             mx = law.max_delay if idx is None else law.max_delay[idx]
             mn = self.min_age if idx is None else self.min_age[idx]
-            lo, hi = d.min(axis=0), d.max(axis=0)
-            if np.all(lo >= mn * (1 - 1e-12)) and np.all(lo > 0) and \
-                    np.all(hi <= mx * (1 + 1e-12)):
+            lo_k, hi_k = d.min(axis=0), d.max(axis=0)
+            if np.all(lo_k >= mn * (1 - 1e-12)) and np.all(lo_k > 0) and \
+                    np.all(hi_k <= mx * (1 + 1e-12)):
                 return
         bad = ~np.isfinite(d) | (d <= 0)
         if bad.any():
