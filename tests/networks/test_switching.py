@@ -404,3 +404,40 @@ def test_user_networks_not_mutated():
         np.testing.assert_array_equal(q.link_dst, r)
         assert q.link_timing is tm
     assert sn.modes[0] is modes[0] and sn.modes[1] is modes[1]
+
+
+def test_delays_given_to_the_switching_network_error_paths():
+    ring, chain = wc.Network(RING3), wc.Network(CHAIN3)
+    sched = wc.schedule([0.0, 1.0], [0, 1])
+    U = len(wc.SwitchingNetwork([ring, chain], sched).links)
+    with pytest.raises(ValueError, match="both to the modes and to"):
+        wc.SwitchingNetwork([wc.Network(RING3, delays=0.2), chain], sched,
+                            delays=0.3)
+    with pytest.raises(ValueError, match=f"2 delays for {U} union links"):
+        wc.SwitchingNetwork([ring, chain], sched, delays=[0.1, 0.2])
+    with pytest.raises(ValueError, match="finite and >= 0"):
+        wc.SwitchingNetwork([ring, chain], sched, delays=-0.1)
+    with pytest.raises(ValueError, match="every union link a delay > 0"):
+        wc.SwitchingNetwork([ring, chain], sched,
+                            delays=[0.0] + [0.2] * (U - 1))
+    with pytest.raises(TypeError, match="number, one per union link"):
+        wc.SwitchingNetwork([ring, chain], sched, delays="0.2")
+    law = wc.varying_delay(lambda t: 0.2 + 0 * t, max_delay=np.full(2, 0.3))
+    with pytest.raises(ValueError, match="spans 2 channels"):
+        wc.SwitchingNetwork([ring, chain], sched, delays=law)
+    # a sampled law in a mode: switching takes constant or varying delays
+    lossy = wc.Network(RING3, delays=wc.sampled(0.1, delay=0.2, seed=1))
+    with pytest.raises(ValueError, match="sampled channel"):
+        wc.SwitchingNetwork([lossy, chain], sched)
+
+
+def test_per_link_constant_delays_given_to_the_switching_network():
+    # the same delays given per union link or per mode: the same run
+    sched = wc.schedule([0.0, 1.2], [0, 1])
+    T = np.linspace(0.0, 2.5, 26)
+    a = wc.SwitchingNetwork([wc.Network(RING3, delays=0.3),
+                             wc.Network(CHAIN3, delays=0.3)], sched)
+    b = wc.SwitchingNetwork([wc.Network(RING3), wc.Network(CHAIN3)], sched,
+                            delays=np.full(len(a.links), 0.3))
+    np.testing.assert_allclose(b.simulate(T, X03).x, a.simulate(T, X03).x,
+                               atol=1e-12)

@@ -159,7 +159,6 @@ class SampledChannel(ChannelTiming):
 
 
 class _RealisedSampled(Realised):
-    jumps_back = False
     splits = False
     samples = True
 

@@ -134,14 +134,11 @@ class Realised:
     events : ndarray
         Sorted times in (t0, t_end) where s or g jump (the steps land on
         them).
-    jumps_back : bool
-        s may jump backwards (to older times) at an event.
     """
 
     min_age: np.ndarray
     max_age: np.ndarray
     events: np.ndarray
-    jumps_back = False
     has_gain = False
     #: the read times are sample instants: their values are read from the
     #: right (a sample taken at an instant where the entry jumps holds
@@ -569,8 +566,6 @@ class PiecewiseDelay(ChannelTiming):
 
 
 class _RealisedPiecewise(Realised):
-    jumps_back = True
-
     def __init__(self, law: PiecewiseDelay, t0, t_end):
         self.law = law
         T = law.times

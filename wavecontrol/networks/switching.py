@@ -295,6 +295,8 @@ class SwitchingNetwork:
             return [TimedChannel(new, 0 if spec.size == 1 else u)
                     for u in range(U)]
         try:
+            if isinstance(spec, (str, bytes, bool, np.bool_)):
+                raise TypeError
             v = np.asarray(spec, dtype=float).reshape(-1)
         except (TypeError, ValueError):
             raise TypeError("SwitchingNetwork: delays must be a number, one "

@@ -69,6 +69,7 @@ class StepReads:
         self.nd = nd = tau.size
         # channel timing laws (`timed.SystemTiming`), or None: constant
         self.timing = timing
+        self._chans = np.arange(nd)
         self.min_tau = (timing.min_delay if timing is not None else
                         float(tau.min()) if nd else np.inf)
         self.neutral = neutral
@@ -152,7 +153,7 @@ class StepReads:
         SI = self.timing.index_times(S, sh[:, None])
         start = hist.cursor(SI.min(axis=0))
         if hist.compiled:
-            W = hist.read_at(S, SI, self._all_chans(), start)
+            W = hist.read_at(S, SI, self._chans, start)
         else:
             W = hist(S, SI, start=start)
         if G is not None:
@@ -170,11 +171,6 @@ class StepReads:
         W = hist.read_at(S, SI, chans, start) if hist.compiled else \
             hist(S, SI, start=start, chans=chans)
         return W if G is None else W * G
-
-    def _all_chans(self):
-        if getattr(self, "_chans", None) is None:
-            self._chans = np.arange(self.nd)
-        return self._chans
 
     def lookup_at(self, t):
         """The delayed values at time t (the current step's start)."""

@@ -50,7 +50,6 @@ class SystemTiming:
         self.min_age = self.tau.copy()
         events = []
         self.has_gain = False
-        self.jumps_back = False
         for law, chans, idx in groups.values():
             real = law.realise(t0, t_end)
             chans = np.array(chans, dtype=np.int64)
@@ -63,7 +62,6 @@ class SystemTiming:
             self.min_age[chans] = real.min_age[idx]
             events.append(real.events)
             self.has_gain |= bool(real.has_gain)
-            self.jumps_back |= bool(real.jumps_back)
         self.events = np.unique(np.concatenate(events)) if events else \
             np.empty(0)
         # the kink sub-steps (see `kinks`): switch times are where every
