@@ -27,6 +27,7 @@ from scipy.linalg import expm
 
 __all__ = ["exact_minus_delayed", "exact_minus_delayed_decimal",
            "linear_dde_expm", "method_of_steps_radau",
+           "method_of_steps_two_delays",
            "stiff_loop_matrices", "robertson_dde_rhs", "robertson_dde_jac",
            "ROBERTSON_DDE"]
 
@@ -181,6 +182,37 @@ def method_of_steps_radau(f, jac, tau: float, phi, t, rtol=1e-12,
         if sel.size:
             out[:, sel] = sol.sol(s_eval)[-m:]
         starts.append(sol.y[-m:, -1].copy())
+    return out
+
+
+def method_of_steps_two_delays(f, tau: float, phi: float, t, rtol=1e-12,
+                               atol=1e-14):
+    """Scalar x' = f(t, x, x(t - tau), x(t - 2 tau)), x = phi for t <= 0,
+    at times t (array, >= 0), by scipy's DOP853 on the method-of-steps
+    system: copy j reads copies j - 1 and j - 2 (phi before the start),
+    vectorised over the copies (f must take arrays)."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    nseg = _segment(float(t.max()), tau)
+    starts = [float(phi)]
+    out = np.full(t.size, np.nan)
+    for n in range(nseg):
+        nc = n + 1
+        offs = np.arange(nc) * tau
+
+        def rhs(s, C, offs=offs):
+            d1 = np.concatenate([[phi], C[:-1]])
+            d2 = np.concatenate([[phi, phi], C[:-2]])[:C.size]
+            return f(offs + s, C, d1, d2)
+        sel = np.nonzero((t >= n * tau) & (t < (n + 1) * tau))[0] \
+            if n < nseg - 1 else np.nonzero(t >= n * tau)[0]
+        sol = solve_ivp(rhs, (0.0, tau), np.array(starts), method="DOP853",
+                        rtol=rtol, atol=atol, dense_output=True)
+        if not sol.success:
+            raise RuntimeError(f"reference failed on segment {n}: "
+                               f"{sol.message}")
+        if sel.size:
+            out[sel] = sol.sol(np.clip(t[sel] - n * tau, 0.0, tau))[-1]
+        starts.append(float(sol.y[-1, -1]))
     return out
 
 

@@ -9,6 +9,7 @@ import pytest
 
 import wavecontrol as wc
 from wavecontrol.sim.control import (FAC_MAX, FAC_MIN, INSIDE_FROM,
+                                     ITERATION_BACKOFF, ITERATION_RELAX,
                                      StepController, StiffnessSwitch,
                                      initial_step, warn_many_steps)
 
@@ -88,6 +89,32 @@ def test_growth_after_rejection_and_landing():
     # never below FAC_MIN
     c.accepted(FixedFactor(0.0), 0.5, None, False)
     assert c.h == pytest.approx(0.4 * FAC_MIN)
+
+
+def test_an_iteration_failing_again_bounds_the_proposals():
+    c = StepController(8.0, 0.0, max_step=np.inf, min_tau=0.5)
+    # failed twice from the same start (halved in between): no bound yet
+    c.iteration_failed()
+    assert c.retry(0.5, 0.0)
+    c.iteration_failed()
+    assert c.retry(0.5, 0.0) and c.proposal(0.0) == 2.0
+    # accepted, grown back by the error control to 8, failed there again:
+    # the proposals stay below ITERATION_BACKOFF * 8 ...
+    c.accepted(FixedFactor(4.0), 0.1, None, False)
+    c.accepted(FixedFactor(4.0), 0.1, None, False)
+    assert c.h == 8.0 and c.proposal(0.0) == 8.0
+    c.iteration_failed()
+    assert c.retry(0.5, 0.0)
+    bound = ITERATION_BACKOFF * 8.0
+    c.accepted(FixedFactor(10.0), 0.1, None, False)
+    assert c.h == 4.0                     # (no growth after the failure)
+    c.accepted(FixedFactor(10.0), 0.1, None, False)
+    assert c.h == 40.0
+    assert c.proposal(0.0) == pytest.approx(bound * ITERATION_RELAX ** 2)
+    # ... a bound that grows with every accepted step
+    for _ in range(200):
+        c.accepted(FixedFactor(1.0), 0.1, None, False)
+    assert c.proposal(0.0) == 40.0
 
 
 def test_initial_step():

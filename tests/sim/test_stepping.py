@@ -10,6 +10,8 @@ import pytest
 import scipy.sparse as sp
 
 import wavecontrol as wc
+from dde_references import method_of_steps_two_delays
+from wavecontrol.sim.control import StepController
 from wavecontrol.sim.jacobian import CoreJacobian, Factorised
 from wavecontrol.sim.radau import RadauIIA5
 
@@ -267,3 +269,31 @@ def test_a_fixed_step_whose_iteration_fails_stops_naming_it(method, match):
                  if t - (k - 1) * tau > 0 or k == 0) for t in r.time]
     assert r.time[-1] == pytest.approx(0.05)
     np.testing.assert_allclose(r.states[0], exact, atol=1e-10)
+
+
+def test_steps_longer_than_the_delays_stop_failing_their_iteration(
+        monkeypatch):
+    # x' = -x(t - 1) + 0.5 sin x(t - 2) decays: the error control asks for
+    # steps of 5 to 10 delays, where the iteration on the step's own
+    # delayed values fails at about twice the length it converges at; the
+    # step control grew back into the failure every other step (8 failures
+    # on [0, 120]) before the failed length bounded its proposals
+    lengths = []
+    failed = StepController.iteration_failed
+
+    def counted(self):
+        lengths.append(self.h)
+        failed(self)
+    monkeypatch.setattr(StepController, "iteration_failed", counted)
+    core = ct.nlsys(lambda t, x, u, p: -u[0:1] + 0.5 * np.sin(u[1:2]),
+                    lambda t, x, u, p: np.r_[x, x, x], inputs=2, outputs=3,
+                    states=1)
+    T = np.linspace(0, 120, 1201)
+    r = wc.simulate(wc.DelaySystem(core, [1.0, 2.0]), T, history=1.0,
+                    rtol=1e-6, atol=1e-9)
+    assert r.success
+    ref = method_of_steps_two_delays(
+        lambda t, x, a, b: -a + 0.5 * np.sin(b), 1.0, 1.0, T)
+    err = np.abs(r.states[0] - ref)
+    assert np.max(err) < 1e-5 and np.max(err[T > 50]) < 1e-7
+    assert 1 <= len(lengths) <= 3, lengths

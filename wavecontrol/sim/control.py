@@ -38,6 +38,12 @@ FAC_MIN = 0.2
 #: and after one that was not finite
 SHRINK_FAILED = 0.5
 SHRINK_NOT_FINITE = 0.2
+#: when the iteration on a step's own delayed values fails again at a
+#: length h after accepted steps (the step control grew back to where it
+#: failed), proposals stay below ITERATION_BACKOFF * h, a bound that grows
+#: by ITERATION_RELAX at every accepted step (so that it is tried again)
+ITERATION_BACKOFF = 0.75
+ITERATION_RELAX = 1.01
 
 
 def _rms(v):
@@ -134,6 +140,12 @@ class StepController:
         self.nrej = 0
         self.h = min(h, max_step, self.cap(t0))
         self.h_free = self.h
+        #: proposals stay within this length (`iteration_failed`)
+        self.h_iteration = np.inf
+        # the length of the last failed iteration, and whether steps were
+        # accepted since
+        self._failed_at = np.inf
+        self._accepted_since = False
 
     def cap(self, t: float) -> float:
         """Steps stay within the smallest delay for neutral systems and
@@ -152,7 +164,8 @@ class StepController:
             return float(self.fixed_step)
         min_tau = self.min_tau
         h_try = min(self.h, self.max_step, min_tau if (
-            self.neutral or t < self.kinks_until) else np.inf)   # cap(t)
+            self.neutral or t < self.kinks_until) else np.inf,   # cap(t)
+                    self.h_iteration)
         if min_tau < h_try <= INSIDE_FROM * min_tau:
             # a step a little longer than the smallest delay saves less
             # than its iteration costs: keep it within the delay
@@ -175,6 +188,19 @@ class StepController:
         self.fac_max = 1.0
         return True
 
+    def iteration_failed(self) -> None:
+        """The iteration on the step's own delayed values did not converge
+        at the current length.  When it failed before at a length not
+        much longer, with accepted steps in between (the error control
+        grew the step back to where the iteration fails), later proposals
+        stay below `ITERATION_BACKOFF` times it, instead of failing there
+        again as soon as the error allows."""
+        if self._accepted_since and \
+                self.h >= ITERATION_BACKOFF * self._failed_at:
+            self.h_iteration = ITERATION_BACKOFF * self.h
+        self._failed_at = self.h
+        self._accepted_since = False
+
     def reject(self, factor: float) -> None:
         """After an attempt whose error was too large, with the method's
         factor for it."""
@@ -193,6 +219,8 @@ class StepController:
         if lands:
             self.h = max(self.h, self.h_free)
         self.fac_max = FAC_MAX
+        self.h_iteration *= ITERATION_RELAX
+        self._accepted_since = True
 
 
 class StiffnessSwitch:

@@ -20,6 +20,8 @@ __all__ = ["core_evaluator", "check_sizes"]
 #: the derivative of a core without states
 _NO_STATES = np.zeros(0)
 _NO_STATES.flags.writeable = False
+_NDARRAY = np.ndarray
+_FLOAT = np.dtype(float)
 
 
 def core_evaluator(core, params=None):
@@ -135,14 +137,23 @@ def _leaf_functions(s, prm=None):
             prm = pcontrol.current_params(s)
         ny = s.noutputs
 
+        # (a 1-D float array returned as it is: the same values as its
+        # reshaped view, without the two calls)
         def rhs(t, x, u):
-            return np.asarray(upd(t, x, u, prm), dtype=float).reshape(-1)
+            r = upd(t, x, u, prm)
+            if type(r) is _NDARRAY and r.dtype is _FLOAT and r.ndim == 1:
+                return r
+            return np.asarray(r, dtype=float).reshape(-1)
         if outf is None:
             def out(t, x, u):
                 return x[:ny]
         else:
             def out(t, x, u):
-                return np.asarray(outf(t, x, u, prm), dtype=float).reshape(-1)
+                r = outf(t, x, u, prm)
+                if type(r) is _NDARRAY and r.dtype is _FLOAT and \
+                        r.ndim == 1:
+                    return r
+                return np.asarray(r, dtype=float).reshape(-1)
         return (rhs if s.nstates else None), out
     return (pcontrol.rhs_function(s) if s.nstates else None), \
         pcontrol.out_function(s)

@@ -229,6 +229,8 @@ class Stepper:
             att, split, x_new, yz_new, k_end = self._attempt(h, t_new, lands,
                                                              inside)
             if att.failed is not None:
+                if self.reads.inside:
+                    ctl.iteration_failed()
                 if self._retry(0.5):
                     continue
                 self.failure = f"{att.failed} at t = {t:.6g} (step {h:.3g})"
