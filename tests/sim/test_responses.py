@@ -118,6 +118,62 @@ def test_delayed_integrator_feedback_method_of_steps(K):
     assert np.max(np.abs(h.outputs - dexact)) < 1e-8
 
 
+def _delayed_integrator_step(K, t):
+    """The step response of `integrator_loop(K)` (method of steps, three
+    delay intervals): 0, K (t - 1), K (t - 1) - K^2 (t - 2)^2 / 2."""
+    return np.select([t <= 1, t <= 2], [0.0 * t, K * (t - 1)],
+                     K * (t - 1) - K ** 2 * (t - 2) ** 2 / 2)
+
+
+def test_forced_response_lands_on_the_given_input_jumps():
+    # a callable step at t = 0.35 (between any steps' ends): the response
+    # is the step response shifted by 0.35, with the jump given and found
+    K, ts = 1.3, 0.35
+    T = np.linspace(0, 3.35, 336)
+    exact = _delayed_integrator_step(K, T - ts)
+    step = lambda t: float(t >= ts)        # noqa: E731
+    given = wc.forced_response(integrator_loop(K), T, step,
+                               input_breakpoints=[ts], **TIGHT)
+    found = wc.forced_response(integrator_loop(K), T, step, **TIGHT)
+    assert given.success and found.success
+    assert np.max(np.abs(given.outputs - exact)) < 1e-8
+    assert np.max(np.abs(found.outputs - given.outputs)) < 1e-8
+    # a pulse of 0.01 at 1.3: the difference of two shifted steps, for a
+    # list of systems too (each gets the breakpoints)
+    pulse = lambda t: float(1.3 <= t < 1.31)   # noqa: E731
+    rs = wc.forced_response([integrator_loop(K), integrator_loop(0.5)], T,
+                            pulse, input_breakpoints=[1.31, 1.3], **TIGHT)
+    for r, k in zip(rs, (K, 0.5)):
+        exact = _delayed_integrator_step(k, T - 1.3) - \
+            _delayed_integrator_step(k, T - 1.31)
+        assert np.max(np.abs(r.outputs - exact)) < 1e-8
+
+
+@pytest.mark.parametrize("bad,match", [
+    ([0.5, np.nan], "input_breakpoints must be finite; got nan"),
+    ([[0.5, 1.0]], "must be a 1-D list of times; got shape"),
+    ([4.0], "a time outside the simulated interval"),
+    (["a"], "input_breakpoints"),
+])
+def test_forced_response_refuses_bad_input_breakpoints(bad, match):
+    T = np.linspace(0, 3, 31)
+    step = lambda t: float(t >= 0.5)       # noqa: E731
+    # the same messages as simulate's
+    with pytest.raises((ValueError, TypeError), match=match) as e:
+        wc.simulate(integrator_loop(1.0), T, step, input_breakpoints=bad)
+    with pytest.raises(type(e.value), match=match) as e2:
+        wc.forced_response(integrator_loop(1.0), T, step,
+                           input_breakpoints=bad)
+    assert str(e2.value) == str(e.value)
+
+
+def test_forced_response_refuses_input_breakpoints_in_discrete_time():
+    P = wc.DelaySystem(ct.ss(0.5, 1, 1, 0, dt=0.1), [])
+    with pytest.raises(ValueError, match="continuous-time systems only"):
+        wc.forced_response(P, np.arange(10) * 0.1, 1.0,
+                           input_breakpoints=[0.3])
+
+
 def _fopdt_p_reference(Kp, tend, L=3.0, tc=5.0, k=2.0):
     """5 y' + y = 2 Kp (1 - y(t - 3)), y = 0 for t <= 3: solve_ivp on
     each delay interval with the previous interval's dense solution."""

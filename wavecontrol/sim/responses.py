@@ -500,6 +500,7 @@ def forced_response(sysdata: Any, timepts: ArrayLike | None = None,
                     return_states: bool | None = None,
                     squeeze: bool | None = None, *, history: Any = None,
                     rtol: float | None = None, atol: float | None = None,
+                    input_breakpoints: ArrayLike | None = None,
                     **kwargs: Any) -> ct.TimeResponseData:
     """Response of a delayed system to given inputs.
 
@@ -526,6 +527,10 @@ def forced_response(sysdata: Any, timepts: ArrayLike | None = None,
         The state for t < t0, as `simulate` takes it.
     rtol, atol : float, optional
         Tolerances of `simulate` (default: its own).
+    input_breakpoints : array_like, optional
+        Times in [t0, t_end] where the inputs jump, as `simulate` takes
+        them: steps land on them instead of finding them (cheaper, and
+        sure for a pulse shorter than a step).
 
     Returns
     -------
@@ -550,7 +555,8 @@ def forced_response(sysdata: Any, timepts: ArrayLike | None = None,
         return ct.TimeResponseList([forced_response(
             s, T, U, X0, transpose=transpose, params=params,
             interpolate=interpolate, return_states=return_x, squeeze=squeeze,
-            history=history, rtol=rtol, atol=atol) for s in sysdata])
+            history=history, rtol=rtol, atol=atol,
+            input_breakpoints=input_breakpoints) for s in sysdata])
     sys = _as_delay_system(sysdata, func)
     discrete = sys.isdtime(strict=True)
     if interpolate and discrete:
@@ -571,6 +577,7 @@ def forced_response(sysdata: Any, timepts: ArrayLike | None = None,
         return_x = ct.config.defaults["forced_response.return_x"]
     y, x, u, ok, msg = _run(sys, T, func, inputs=U, initial_state=X0,
                             history=history, params=params,
+                            input_breakpoints=input_breakpoints,
                             **_tol(rtol, atol))
     return ct.TimeResponseData(
         T, y, x, u, issiso=sys.issiso(), output_labels=sys.output_labels,
