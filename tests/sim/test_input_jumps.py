@@ -392,7 +392,15 @@ def test_the_jumps_known_at_the_start_are_scheduled_as_one_by_one(seed):
     for b in jumps:
         if b > t0:
             old._push_jump(float(b))
-    assert sorted(new.pending) == sorted(old.pending)
+    # (one by one, the breakpoints a jump stands for stay in the heap until
+    # they come up, and are dropped then)
+    assert sorted(new.pending) == new.live_pending() == old.live_pending()
+    lands_new, lands_old, t = [], [], t0
+    while t < t_end:
+        lands_new.append(new.land(t, np.inf, False)[2])
+        lands_old.append(old.land(t, np.inf, False)[2])
+        t = lands_new[-1]
+    assert lands_new == lands_old
     # (one by one, a jump at t_end twice is listed twice)
     assert new._sorted_jumps == sorted(set(old._sorted_jumps))
     assert {b: r for b, r in new.jumps.items() if b > t0} == old.jumps
@@ -421,3 +429,23 @@ def test_a_square_wave_found_switch_by_switch_within_a_small_budget():
                                np.linspace(0, 10, 101),
                                np.arange(1, 100) * 0.1, max_breakpoints=20)
     assert err <= 1e-5
+
+
+@pytest.mark.parametrize("budget", [500, 100_000])
+def test_many_switches_found_one_by_one_match_the_given_times(budget):
+    # 320 switches of a square wave (period 1/8, exact in binary) into a
+    # lag behind a delay of 4 periods: each switch's arrivals fall on later
+    # switches, which stand for them; found one by one (each an
+    # O(log pending) update of the schedule), and given
+    P = ct.tf(2, [5, 1]) * wc.delay(0.5)
+    dt = 0.0625
+    sq = lambda t: 1.0 if int(t // dt) % 2 == 0 else -1.0   # noqa: E731
+    T = np.linspace(0, 320 * dt + dt / 2, 401)
+    found = wc.simulate(P, T, sq, max_breakpoints=budget)
+    given = wc.simulate(P, T, sq, max_breakpoints=budget,
+                        input_breakpoints=np.arange(1, 321) * dt)
+    assert found.success and given.success
+    assert np.max(np.abs(found.outputs - given.outputs)) < 1e-8
+    tight = wc.simulate(P, T, sq, input_breakpoints=np.arange(1, 321) * dt,
+                        rtol=1e-11, atol=1e-13)
+    assert np.max(np.abs(found.outputs - tight.outputs)) < 1e-8

@@ -136,6 +136,12 @@ class BreakpointSchedule:
         #: or two before it)
         self.jumps: dict[float, float] = {}
         self._sorted_jumps: list[float] = []
+        # the jumps found on the way (`_push_jump`), sorted, and the jumps
+        # another one found within `NEAR` stands for: the pending
+        # breakpoints they make redundant are dropped when they come up
+        # (`_drop_redundant`), not searched for in the heap
+        self._found_jumps: list[float] = []
+        self._superseded: set[float] = set()
         self.jump_arrivals = jump_arrivals
         self._start_jumps(t0, np.asarray(jumps, dtype=float).reshape(-1))
 
@@ -180,14 +186,41 @@ class BreakpointSchedule:
             b = self.t_end
             self.at_end = True
         self.jumps[b] = float(np.nextafter(b, np.inf))
-        bisect.insort(self._sorted_jumps, b)
         tol = NEAR * max(1.0, abs(b))
-        if any(abs(p - b) <= tol for p in self.pending if p != b):
-            self.pending = [p for p in self.pending if abs(p - b) > tol
-                            or p == self.t_end]
-            heapq.heapify(self.pending)
+        jl = self._sorted_jumps
+        for p in jl[bisect.bisect_left(jl, b - tol):
+                    bisect.bisect_right(jl, b + tol)]:
+            if p != b and p != self.t_end:
+                self._superseded.add(p)
+        self._superseded.discard(b)
+        bisect.insort(jl, b)
+        bisect.insort(self._found_jumps, b)
         if b < self.t_end:
             heapq.heappush(self.pending, b)
+
+    def _redundant(self, p: float) -> bool:
+        """Whether the pending breakpoint p is dropped: a jump another one
+        found later stands for, or (not a jump, not the end) within
+        `NEAR` of a jump found on the way, which stands for it."""
+        if p in self.jumps:
+            return p in self._superseded
+        if p == self.t_end:
+            return False
+        jl = self._found_jumps
+        tol = NEAR * max(1.0, abs(p))
+        i = bisect.bisect_left(jl, p - tol)
+        return i < len(jl) and jl[i] <= p + tol
+
+    def _drop_redundant(self) -> None:
+        """Pop the redundant breakpoints off the top of the heap (a found
+        jump costs O(log pending) so, instead of a pass over them)."""
+        pending = self.pending
+        while pending and self._redundant(pending[0]):
+            heapq.heappop(pending)
+
+    def live_pending(self) -> list[float]:
+        """The pending breakpoints that will be landed on, sorted."""
+        return sorted(p for p in self.pending if not self._redundant(p))
 
     def _near_jump(self, b: float) -> bool:
         """Whether a jump of the inputs lies within `NEAR` of b."""
@@ -254,10 +287,14 @@ class BreakpointSchedule:
         pending = self.pending
         while pending and pending[0] <= t + REACHED * max(1.0, abs(t)):
             heapq.heappop(pending)
+        if self._found_jumps:
+            self._drop_redundant()
         return pending[0] if pending else self.t_end
 
     def due(self, t: float) -> bool:
         """Whether a breakpoint is reached at t (up to rounding)."""
+        if self._found_jumps:
+            self._drop_redundant()
         pending = self.pending
         return bool(pending and pending[0] <= t + REACHED * max(1.0,
                                                                  abs(t)))
@@ -270,6 +307,8 @@ class BreakpointSchedule:
         pending = self.pending                  # (next_after, inline)
         while pending and pending[0] <= t + REACHED * max(1.0, abs(t)):
             heapq.heappop(pending)
+        if self._found_jumps:
+            self._drop_redundant()
         t_next_bp = pending[0] if pending else self.t_end
         h_bp = t_next_bp - t
         lands = h_try >= h_bp or (LAND_WITHIN_FIXED if fixed else

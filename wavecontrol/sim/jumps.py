@@ -33,7 +33,7 @@ them too while they are few (`input_kinks`).
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -53,6 +53,10 @@ MAX_BISECTIONS = 200
 PROBES = 8
 _EPS = float(np.finfo(float).eps)
 _NO_SIGN = (1 << 63) - 1
+#: (the ufunc's reduce: np.max's value without its wrapper, on the few
+#: inputs of a bisection step)
+_MAX = np.maximum.reduce
+_ANY = np.logical_or.reduce
 
 
 def input_breakpoints(times, t0: float, t_end: float) -> np.ndarray:
@@ -94,18 +98,37 @@ def locate_jump(u_of_t: Callable[[float], np.ndarray], a: float, b: float,
     and from there the floats between its ends (`_between`: toward 0,
     the subnormals are not halved through one by one).  The cost is at
     most PROBES + 1 + 53 + 64 evaluations of u."""
-    def changes(ua, ub):
-        return bool(np.any(np.abs(ub - ua) > atol + rtol * np.maximum(
-            np.abs(ua), np.abs(ub))))
-    ua, ub = u_of_t(a), u_of_t(b)
+    # (arrays, or floats for one input)
+    ua: Any = u_of_t(a)
+    ub: Any = u_of_t(b)
     n = 2
     if ua.size == 0:
         return None, n, (a, b)
+    u_at = u_of_t
+    if ua.size == 1:
+        # one input: the same comparisons on its value as a float
+        ua, ub = float(ua[0]), float(ub[0])
+
+        def u_at(t):
+            return float(u_of_t(t)[0])
+
+        def change(ua, ub):
+            return abs(ub - ua)
+
+        def changes(ua, ub):
+            return abs(ub - ua) > atol + rtol * max(abs(ua), abs(ub))
+    else:
+        def change(ua, ub):
+            return _MAX(np.abs(ub - ua))
+
+        def changes(ua, ub):
+            return bool(_ANY(np.abs(ub - ua) > atol + rtol * np.maximum(
+                np.abs(ua), np.abs(ub))))
     if not changes(ua, ub):
         ts = np.linspace(a, b, PROBES + 1)
-        us = [ua] + [u_of_t(float(t)) for t in ts[1:-1]] + [ub]
+        us = [ua] + [u_at(float(t)) for t in ts[1:-1]] + [ub]
         n += PROBES - 1
-        i = int(np.argmax([np.max(np.abs(v - w)) for v, w in zip(us, us[1:])]))
+        i = int(np.argmax([change(v, w) for v, w in zip(us, us[1:])]))
         a, b, ua, ub = float(ts[i]), float(ts[i + 1]), us[i], us[i + 1]
     for _ in range(MAX_BISECTIONS):
         if not changes(ua, ub):
@@ -113,9 +136,9 @@ def locate_jump(u_of_t: Callable[[float], np.ndarray], a: float, b: float,
         m = _between(a, b)
         if not a < m < b:
             return b, n, (a, b)         # adjacent floats
-        um = u_of_t(m)
+        um = u_at(m)
         n += 1
-        if np.max(np.abs(ub - um)) >= np.max(np.abs(um - ua)):
+        if change(um, ub) >= change(ua, um):
             a, ua = m, um
         else:
             b, ub = m, um

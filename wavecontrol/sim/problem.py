@@ -3,12 +3,18 @@ inputs, state vectors, histories and their piecewise fits."""
 
 from __future__ import annotations
 
+from math import isfinite as _isfinite
 from typing import Callable
 
 import numpy as np
 
 from ..core.arrays import real_array
 from .delayed import NODES as _NODES, NODE_TO_COEF as _NODE_TO_COEF
+
+_FLOAT = np.dtype(float)
+_ISFINITE = np.isfinite
+#: (the ufunc's reduce: np.all's value without its wrapper)
+_ALL = np.logical_and.reduce
 
 
 # --------------------------------------------------------------------------
@@ -94,11 +100,20 @@ def _checked(fn, n, what, needed):
     was `needed` (e.g. "'sys' has 2 inputs")."""
     def call(t):
         raw = fn(t)
-        v = real_array(raw, f"{what}(t) at t = {t:.6g}").reshape(-1)
+        # (a float or a float array taken as real_array takes it, without
+        # its checks; the message formatted only for an error)
+        if type(raw) is float:
+            if n == 1 and _isfinite(raw):
+                return np.array([raw])
+            v = np.array([raw])
+        elif type(raw) is np.ndarray and raw.dtype is _FLOAT:
+            v = raw.reshape(-1)
+        else:
+            v = real_array(raw, f"{what}(t) at t = {t:.6g}").reshape(-1)
         if v.size != n:
             raise ValueError(f"{what}(t) returned {v.size} values; "
                              f"{needed}")
-        if not np.all(np.isfinite(v)):
+        if not _ALL(_ISFINITE(v)):
             raise ValueError(f"{what}(t) returned a non-finite value at "
                              f"t = {t:.6g}: {v}")
         return v
