@@ -131,6 +131,8 @@ class StepReads:
         self.z_t = None
         self._nodes = None
         self.W_check = None
+        # (the check node of a piece built without its check)
+        self._check: tuple | None = None
 
     def set_entry_map(self, Cz):
         """The stored rows as a map of the states (None: computed from the
@@ -271,13 +273,15 @@ class StepReads:
         scale = self._atol + self._rtol * np.abs(Wn)
         return Wn, self.norm((Wn - W) / scale)
 
-    def piece(self, x, Qh, x_new, yz_new):
+    def piece(self, x, Qh, x_new, yz_new, check=True):
         """(coefficients, scaled check error) of the channel piece of the
         step from x with dense coefficients Qh (nx, 4); installed as the
-        tentative piece when the step reads inside itself."""
+        tentative piece when the step reads inside itself.  Without
+        `check` (a round of an iteration that may not be the last), an
+        error still to be checked is None: `check_error` gives it."""
         self.piece_nfev = 0
         Cz = self.Cz
-        zerr = 0.0
+        zerr: float | None = 0.0
         if Cz is not None:
             if self.zident and not self.inside:
                 zcoef = (x, Qh)           # written straight into the store
@@ -291,16 +295,17 @@ class StepReads:
                 Xc[:, 1:] = Qh
                 zcoef = Cz @ Xc
         else:
-            zcoef, zerr = self._node_piece(x, Qh, yz_new)
+            zcoef, zerr = self._node_piece(x, Qh, yz_new, check)
         if self.inside:
             self.hist.replace_last(zcoef)
         return zcoef, zerr
 
-    def _node_piece(self, x, Qh, yz_new):
+    def _node_piece(self, x, Qh, yz_new, check=True):
         """The quartic through z at the nodes (the interior ones from the
-        dense states) and its scaled error at the check node."""
-        t, h, ny, zsel, out, u_of_t = (self.t, self.h, self.ny, self.zsel,
-                                       self.out, self.u_of_t)
+        dense states) and its scaled error at the check node (None
+        without `check`: z there is computed by `check_error`, if asked;
+        none with fixed steps, which do not check)."""
+        t, h, ny, zsel = self.t, self.h, self.ny, self.zsel
         zn = np.empty((5, self.hist.nrows))
         z_t, z_end = self.z_t, yz_new[ny:]
         zn[0] = z_t if zsel is None else z_t[zsel]
@@ -318,24 +323,44 @@ class StepReads:
                 Z = Z[:, zsel]
             zn[1:4] = Z[:3]
             z_check = Z[3]
-        for j, th_j in () if at_rows is not None else _CHECK_LIST:
-            tj = t + th_j * h
-            zj = out(tj, xm[:, j], u_of_t(tj),
-                     w_zero if W_check is None else W_check[j])[ny:]
-            if zsel is not None:
-                zj = zj[zsel]
-            if j < 3:
-                zn[j + 1] = zj
-            else:
-                z_check = zj
-        self.piece_nfev = 4
+        self.piece_nfev = 0 if at_rows is None else 4
+        for j, th_j in () if at_rows is not None else _CHECK_LIST[:3]:
+            zn[j + 1] = self._z_at(t + th_j * h, xm[:, j],
+                                   w_zero if W_check is None else W_check[j])
+            self.piece_nfev += 1
         zcoef = zn.T.dot(NODE_TO_COEF)
-        zerr = 0.0
-        if not self.fixed:
-            z_pred = zcoef.dot(_CHECK_MONOMIALS)
-            zscale = self._atol + self._rtol * np.maximum.reduce(np.abs(zn))
-            zerr = self.norm((z_pred - z_check) / zscale)
-        return zcoef, zerr
+        self._check = None
+        if self.fixed:
+            return zcoef, 0.0
+        if z_check is None:
+            # the check node's state and reads, for `check_error`
+            self._check = (xm[:, 3], w_zero if W_check is None else
+                           W_check[3], zcoef, zn)
+            return zcoef, self.check_error() if check else None
+        return zcoef, self._check_norm(zcoef, zn, z_check)
+
+    def _z_at(self, tj, xj, wj):
+        """The stored rows of the core's entries at time tj, states xj and
+        reads wj."""
+        zj = self.out(tj, xj, self.u_of_t(tj), wj)[self.ny:]
+        return zj if self.zsel is None else zj[self.zsel]
+
+    def _check_norm(self, zcoef, zn, z_check):
+        z_pred = zcoef.dot(_CHECK_MONOMIALS)
+        zscale = self._atol + self._rtol * np.maximum.reduce(np.abs(zn))
+        return self.norm((z_pred - z_check) / zscale)
+
+    def check_error(self) -> float:
+        """The scaled error at the check node of the last piece built
+        without its check (`piece(..., check=False)`), its z computed now
+        (0 when there is nothing to check)."""
+        if self._check is None:
+            return 0.0
+        xj, wj, zcoef, zn = self._check
+        self._check = None
+        self.piece_nfev += 1
+        return self._check_norm(zcoef, zn, self._z_at(
+            self.t + float(CHECK_NODES[3]) * self.h, xj, wj))
 
     def _linear_nodes(self, at_rows, X, W_check):
         """A linear core's outputs at the check nodes (states X as rows);

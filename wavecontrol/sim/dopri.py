@@ -109,10 +109,14 @@ class DormandPrince54(Method):
             if not np.isfinite(Qh).all():
                 return self._failed(x_new, nfev, "the step blew up while "
                                     "iterating its own delayed values")
-            piece = reads.piece(x, Qh, x_new, yz_new)
+            # (the piece's check only for the round that converges)
+            piece = reads.piece(x, Qh, x_new, yz_new, check=False)
             nfev += reads.piece_nfev
             W_new, change = reads.settle(W)
             if change <= ITERATION_TOL:
+                if piece[1] is None:
+                    piece = (piece[0], reads.check_error())
+                    nfev += 1
                 break
             if change >= previous and rounds >= 2:
                 return self._failed(x_new, nfev, "the delayed values inside "
