@@ -386,60 +386,93 @@ class OwnSteps:
                  failed):
         """The iteration of the members `sub` (of the working set) whose
         steps read inside themselves; K, x_new, change and failed are
-        updated in place for them.  Each round works on the members not
-        yet converged only."""
+        updated in place for them.
+
+        Round 0 reads the step's own piece (from the stages of the first
+        reads W0); the stages are affine in the reads, so the later
+        rounds are W -> F0 + M (W - W0) with the reads' map M of the step
+        (`_read_map`), one small product per member, and the stages of
+        the last reads are those of W0 moved by their map.  The rounds
+        stop, fail and count as the single run's."""
         n = self.n
         rows = work.rows[sub]
-        A, Bw, bu, Cz = (self.A[rows], self.Bw[rows], self.bu[rows],
-                         self.Cz[rows])
-        dzu = self.dzu[rows][:, :, None] * (np.arange(5) == 0)
-        W, hs = W[sub], ha[sub]
-        inner = qi[sub] > ta[sub][:, None, None]
-        th = np.where(inner, (q[sub] - ta[sub][:, None, None])
+        s = sub.size
+        tas, hs = ta[sub], ha[sub]
+        # (stage 1 reads at t - tau: never inside the step)
+        inner = qi[sub, 1:] > tas[:, None, None]            # (s, 5, m)
+        th = np.where(inner, (q[sub, 1:] - tas[:, None, None])
                       / hs[:, None, None], 0.0)
-        xs = xa.reshape(-1, n)[sub]
         cols = (sub[:, None] * n + np.arange(n)).reshape(-1)
-        Ks = K[:, cols].reshape(7, -1, n)             # (7, s, n)
-        xn = x_new[cols].reshape(-1, n)
-        previous = np.full(sub.size, np.inf)
-        todo = np.arange(sub.size)
+        Ks = K[:, cols].reshape(7, s, n)
+        xs = xa.reshape(-1, n)[sub]
+        Cz = self.Cz[rows]
+        W0 = W[sub, 1:]
+        # round 0: the step's own piece of the delay lines at the nodes
+        Qh = np.einsum("snk,sp->pnk", Ks, _DP.P) * hs[:, None]
+        xc = np.concatenate([xs[None], Qh])                 # (5, s, n)
+        zc = np.einsum("kmn,pkn->kmp", Cz, xc)              # (s, m, 5)
+        zc[:, :, 0] += self.dzu[rows]
+        F0 = np.where(inner, _horner(zc[:, None], th), W0).reshape(s, -1)
+        dK, dx, M = self._read_map(rows, hs, Cz, th, inner)
+        W0 = W0.reshape(s, -1)
+        Wc = W0
+        previous = np.full(s, np.inf)
+        active = np.ones(s, dtype=bool)
+        bad = np.zeros(s, dtype=bool)
+        ch = np.zeros(s)
         for rnd in range(ITERATION_MAX):
-            # the step's own piece of the delay lines, read again
-            t_ = todo
-            Qh = np.einsum("snk,sp->pnk", Ks[:, t_], _DP.P) * hs[t_, None]
-            xc = np.concatenate([xs[t_][None], Qh])         # (5, r, n)
-            zc = np.einsum("kmn,pkn->kmp", Cz[t_], xc) + dzu[t_]
-            c = zc[:, None]                                 # (r, 1, m, 5)
-            v = c[..., 4] * th[t_]
-            for i in (3, 2, 1):
-                v = (v + c[..., i]) * th[t_]
-            Wn = np.where(inner[t_], v + c[..., 0], W[t_])
-            ch = np.max(np.abs(Wn - W[t_]) / (self.atol + self.rtol * np.abs(
-                Wn)), axis=(1, 2))
-            ch = np.where(np.isnan(ch), np.inf, ch)
-            change[sub[t_]] = ch
-            go = ch > ITERATION_TOL
-            bad = go & (ch >= previous[t_]) & (rnd >= 2)
-            failed[sub[t_[bad]]] = True
-            previous[t_] = ch
-            keep = go & ~bad
-            todo, Wn = t_[keep], Wn[keep]
-            if not todo.size:
+            Wn = F0 if rnd == 0 else F0 + np.einsum("sij,sj->si", M,
+                                                    Wc - W0)
+            c = np.max(np.abs(Wn - Wc) / (self.atol + self.rtol * np.abs(
+                Wn)), axis=1)
+            c[np.isnan(c)] = np.inf
+            ch = np.where(active, c, ch)
+            go = c > ITERATION_TOL
+            worse = active & go & (c >= previous) & (rnd >= 2)
+            bad |= worse
+            previous = np.where(active, c, previous)
+            active &= go & ~worse
+            if not active.any():
                 break
-            W[todo] = Wn
-            BW = np.einsum("krj,kij->rki", Wn, Bw[todo]) + bu[todo][None]
-            At = A[todo]
-            xn_new, K_new = _dopri(
-                lambda v: np.einsum("kij,kj->ki", At, v.reshape(-1, n)
-                                    ).reshape(-1), xs[todo].reshape(-1),
-                np.repeat(hs[todo], n), BW.reshape(_NODES.size, -1),
-                Ks[0, todo].reshape(-1))
-            Ks[:, todo] = K_new.reshape(7, -1, n)
-            xn[todo] = xn_new.reshape(-1, n)
+            Wc = np.where(active[:, None], Wn, Wc)
         else:
-            failed[sub[todo]] = True
-        K[:, cols] = Ks.reshape(7, -1)
-        x_new[cols] = xn.reshape(-1)
+            bad |= active
+        change[sub] = ch
+        failed[sub] = bad
+        dW = Wc - W0
+        K[:, cols] = (Ks + np.einsum("psnb,sb->psn", dK, dW)).reshape(7, -1)
+        x_new[cols] = (x_new[cols].reshape(s, n) + np.einsum(
+            "snb,sb->sn", dx, dW)).reshape(-1)
+
+    def _read_map(self, rows, h, Cz, th, inner):
+        """The derivatives, by the reads at nodes 2..6 (s, 5 m: node-major)
+        of the members `rows` with steps h, of their stages (dK (7, s, n,
+        5 m)), of their step ends (dx (s, n, 5 m)), and of the reads of
+        the step's own piece at the inner nodes (M (s, 5 m, 5 m); rows
+        of the nodes outside the step zero)."""
+        s, n, m = rows.size, self.n, self.m
+        A, Bw = self.A[rows], self.Bw[rows]
+        nb = 5 * m
+        dK = np.zeros((7, s, n, 5, m))
+        hb = h[:, None, None]
+        for i in range(1, 6):
+            acc = np.tensordot(_DP.A[i, :i], dK[:i], 1).reshape(s, n, nb)
+            dK[i] = (A @ (hb * acc)).reshape(s, n, 5, m)
+            dK[i, :, :, i - 1] += Bw
+        dx = hb * np.tensordot(_DP.B, dK[:6], 1).reshape(s, n, nb)
+        dK[6] = (A @ dx).reshape(s, n, 5, m)
+        dK[6, :, :, 4] += Bw
+        dK = dK.reshape(7, s, n, nb)
+        # the piece's coefficients of theta^1..4, then the reads
+        G = np.einsum("tp,tsnb->spnb", _DP.P, dK) * h[:, None, None, None]
+        Z = np.einsum("scn,spnb->scpb", Cz, G)              # (s, m, 4, nb)
+        t = th[..., None]                                   # (s, 5, m, 1)
+        Z = Z[:, None]
+        M = Z[:, :, :, 3] * t
+        for i in (2, 1, 0):
+            M = (M + Z[:, :, :, i]) * t
+        M[~inner] = 0.0
+        return dK, dx, M.reshape(s, nb, nb)
 
     def _iteration(self, work, live):
         """One attempted step of every working member (those `live` still
@@ -585,6 +618,14 @@ class OwnSteps:
         flat = r * T.size + idx
         self._X[flat] = x
         self._Y[flat] = y
+
+
+def _horner(c, th):
+    """sum_i c[..., i] th^i of quartic coefficients c (..., 5)."""
+    v = c[..., 4] * th
+    for i in (3, 2, 1):
+        v = (v + c[..., i]) * th
+    return v + c[..., 0]
 
 
 def _dopri(Ax, x, h, BW, K0):
