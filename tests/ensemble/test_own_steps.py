@@ -240,15 +240,21 @@ def test_each_member_takes_its_single_runs_steps_and_breakpoints(
 
 def test_shared_breakpoint_propagation_equals_each_members_own():
     from wavecontrol.sim.breakpoints import propagate_breakpoints
+    # one distinct delay (propagated all at once) and several: tiny
+    # delays whose sums merge, a delay just past the span and one within
+    # its rounding, levels cut by the span and by max_count
     tau = np.array([[0.3, 0.3], [1.7, 1.7], [0.25, 0.6], [7.0, 7.0],
-                    [30.0, 30.0], [0.2, 0.9]])
-    for max_count in (500, 3):
-        got = own_steps._member_breakpoints(1.0, 11.0, tau, max_count)
-        for k, b in enumerate(got):
-            ref = propagate_breakpoints(1.0, 11.0, tau[k], neutral=False,
-                                        max_level=5, max_count=max_count)
-            assert b.size == ref.size
-            np.testing.assert_allclose(b, ref, rtol=0, atol=1e-13)
+                    [30.0, 30.0], [0.2, 0.9], [1e-12, 1e-12],
+                    [4e-12, 4e-12], [10.0, 10.0], [10.0 + 5e-14] * 2,
+                    [10.0 + 1e-9] * 2, [3.3, 3.3], [0.1, 0.1]])
+    for t0, t_end in ((1.0, 11.0), (0.0, 60.0), (-2.0, -1.5)):
+        for max_count in (500, 3, 1, 0):
+            got = own_steps._member_breakpoints(t0, t_end, tau, max_count)
+            for k, b in enumerate(got):
+                ref = propagate_breakpoints(t0, t_end, tau[k],
+                                            neutral=False, max_level=5,
+                                            max_count=max_count)
+                np.testing.assert_array_equal(b, ref)
 
 
 def test_mimo_step_traces_agree_with_single_step_responses():

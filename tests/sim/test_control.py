@@ -10,7 +10,8 @@ import pytest
 import wavecontrol as wc
 from wavecontrol.sim.control import (FAC_MAX, FAC_MIN, INSIDE_FROM,
                                      StepController, StiffnessSwitch,
-                                     initial_step, warn_many_steps)
+                                     initial_step, initial_steps,
+                                     warn_many_steps)
 
 
 class FixedFactor:
@@ -108,6 +109,33 @@ def test_initial_step():
                         first_step=0.3) == 0.2
     # x = 0: 1e-6
     assert initial_step(np.zeros(2), k1, 0, 1, rtol=rtol, atol=atol) == 1e-6
+
+
+def test_initial_steps_per_row():
+    # rows of every kind: plain, x = 0, a state starting at 0 with a
+    # slope (1e-6 or the ratio), squares that would overflow, not finite
+    X = np.array([[1.0, 2.0], [0.0, 0.0], [0.0, 3.0], [1e200, -3e199],
+                  [1.0, np.nan], [np.nan, 1.0], [2.0, 1e-300]])
+    K1 = np.array([[-1.0, 4.0], [5.0, 1.0], [1e-3, 7.0], [2e199, 1e200],
+                   [1.0, 1.0], [1.0, 1.0], [0.0, 0.0]])
+    rtol, atol = 1e-3, np.array([1e-6, 1e-9])
+    h = initial_steps(X, K1, 0.0, 10.0, rtol=rtol, atol=atol)
+    # the closed form on the plain row, each row as its own initial_step
+    sc = atol + rtol * np.abs(X[0])
+    d0 = np.sqrt(np.mean((X[0] / sc) ** 2))
+    d1 = np.sqrt(np.mean((K1[0] / sc) ** 2))
+    assert h[0] == pytest.approx(0.01 * d0 / d1, rel=1e-14)
+    assert h[1] == 1e-6
+    # (scaled before squaring: the ratio of the norms stays finite)
+    assert np.isfinite(h[3]) and h[3] == pytest.approx(0.01 * np.sqrt(
+        np.mean((X[3] / (rtol * np.abs(X[3]))) ** 2)) / np.sqrt(np.mean((
+            K1[3] / (rtol * np.abs(X[3]))) ** 2)), rel=1e-12)
+    assert np.isnan(h[5])
+    for k in range(len(X)):
+        assert np.array_equal(h[k], initial_step(
+            X[k], K1[k], 0.0, 10.0, rtol=rtol, atol=atol), equal_nan=True)
+    assert initial_steps(np.zeros((3, 0)), np.zeros((3, 0)), 0.0, 1.0,
+                         rtol=rtol, atol=1e-9).tolist() == [1e-6] * 3
 
 
 def test_long_run_warning_names_the_tightest_limit():

@@ -36,7 +36,7 @@ import scipy.sparse as sp
 from ..core.arrays import real_array
 from ..sim.breakpoints import LAND_WITHIN, REACHED, propagate_breakpoints
 from ..sim.control import (FAC_MAX, FAC_MIN, INSIDE_FROM, SHRINK_FAILED,
-                           SHRINK_NOT_FINITE, initial_step)
+                           SHRINK_NOT_FINITE, initial_steps)
 from ..sim.dopri import DormandPrince54 as _DP
 from ..sim.method import ITERATION_MAX, ITERATION_TOL
 
@@ -64,6 +64,9 @@ _OVER_DELAY = 1e-9
 #: the index times of the reads at the nodes: moved by this times the step
 #: to pick the side of a piece boundary (the single run's convention)
 _SIDE = (0.5 - _NODES) * 1e-9
+#: the deferred samples are taken when this many pieces wait (in one
+#: pass: a pass over more than fit in the caches is slower)
+SAMPLE_EVERY = 4096
 #: steps this short (relative to the time) are an underflow
 _FLOOR = 10 * np.finfo(float).eps
 
@@ -176,10 +179,11 @@ class OwnSteps:
         xh = np.array(xh, dtype=float).reshape(self.N, self.n)
         self._history(xh)
         self.bps = self._breakpoints(int(max_breakpoints))
-        # (the responses, time-major per member while filled)
-        self._X = np.full((self.N * self.T.size, self.n), np.nan)
-        self._Y = np.full((self.N * self.T.size, ny), np.nan)
+        # (the responses: states then outputs, time-major per member
+        # while filled)
+        self._XY = np.full((self.N * self.T.size, self.n + ny), np.nan)
         self._pieces: list = []
+        self._pending = 0
 
     # -- the breakpoints and the delay lines -------------------------------
     def _breakpoints(self, max_count):
@@ -264,11 +268,12 @@ class OwnSteps:
     def _flush(self):
         """Take the deferred samples of the accepted steps."""
         if self._pieces:
-            rows, ta, ha, t_new, xc = zip(*self._pieces)
+            rows, ta, ha, t_new, cf = zip(*self._pieces)
             self._pieces = []
+            self._pending = 0
             self._sample(np.concatenate(rows), np.concatenate(ta),
                          np.concatenate(ha), np.concatenate(t_new),
-                         np.concatenate(xc, axis=1))
+                         np.concatenate(cf))
 
     def read(self, start, q, qi):
         """The delay lines at times q (k, r, m) (channel j in column j),
@@ -322,14 +327,14 @@ class OwnSteps:
             self._iteration(work, live)
         self._flush()
         nT = self.T.size
-        self.X = self._X.reshape(N, nT, self.n).transpose(0, 2, 1)
-        self.Y = self._Y.reshape(N, nT, -1).transpose(0, 2, 1)
+        XY = self._XY.reshape(N, nT, -1).transpose(0, 2, 1)
+        self.X, self.Y = XY[:, :self.n], XY[:, self.n:]
         return self
 
     def _start(self):
         """The outputs at t0 (the delay lines read on their right side)
         and each member's first step, as its single run makes them
-        (`initial_step`, from the first stage)."""
+        (`initial_steps`, from the first stage)."""
         q = (self.t0 - self.tau)[:, None, :]
         w = self.read(self.cur[:, None, :], q, q + 0.5e-9)[0][:, 0]
         k1 = np.einsum("nij,nj->ni", self.A, self.x0) + self.bu + \
@@ -338,13 +343,12 @@ class OwnSteps:
             np.einsum("nij,nj->ni", self.Dyw, w)
         nT = self.T.size
         for i in np.flatnonzero(self.T == self.t0):
-            self._X[i::nT] = self.x0
-            self._Y[i::nT] = y0
+            self._XY[i::nT] = np.concatenate([self.x0, y0], axis=1)
         self.k1 = k1
         self.at_bp = np.zeros(self.N, dtype=bool)
-        self.h = np.array([min(initial_step(
-            self.x0[k], k1[k], self.t0, self.t_end, rtol=self.rtol,
-            atol=self.atol), self.max_step) for k in range(self.N)])
+        self.h = np.minimum(initial_steps(
+            self.x0, k1, self.t0, self.t_end, rtol=self.rtol,
+            atol=self.atol), self.max_step)
 
     def _stages(self, work, ta, xa, ha):
         """One Dormand-Prince step of the working members from (ta, xa)
@@ -535,9 +539,11 @@ class OwnSteps:
         Qh *= np.repeat(ha, n)
         xc = np.concatenate([xa[None], Qh]).reshape(5, k, n)
         zc = (work.Cz @ xc.reshape(5, -1).T).reshape(k, self.m, 5)
+        ny = self.dyu.shape[1]
+        yc = (work.Cy @ xc.reshape(5, -1).T).reshape(k, ny, 5)
         rows = work.rows[ok]
         ta, ha, t_new = ta[ok], ha[ok], t_new[ok]
-        zc, xc = zc[ok], xc[:, ok]
+        zc, xc, yc = zc[ok], xc[:, ok], yc[ok]
         zc[:, :, 0] += self.dzu[rows]
         k = rows.size
         if self.size + k > self.pt0.size:
@@ -550,10 +556,18 @@ class OwnSteps:
         self.owner[new] = rows
         self.nxt[self.tail[rows]] = new
         self.tail[rows] = new
+        # the pieces of the states and outputs (k, 5, n + ny)
+        cf = np.empty((k, 5, n + ny))
+        cf[:, :, :n] = xc.transpose(1, 0, 2)
+        cf[:, :, n:] = yc.transpose(0, 2, 1)
+        cf[:, 0, n:] += self.dyu[rows]
         if self._read_outputs:      # the outputs read the delay lines
-            self._sample(rows, ta, ha, t_new, xc)
+            self._sample(rows, ta, ha, t_new, cf)
         else:
-            self._pieces.append((rows, ta, ha, t_new, xc))
+            self._pieces.append((rows, ta, ha, t_new, cf))
+            self._pending += k
+            if self._pending >= SAMPLE_EVERY:
+                self._flush()
         x_new = x_new.reshape(-1, n)[ok]
         self.t[rows], self.x[rows] = t_new, x_new
         # the next first stage: this step's last (FSAL), or at a breakpoint
@@ -587,38 +601,33 @@ class OwnSteps:
                        f"max_steps = {self.max_steps} steps; raise "
                        "max_steps or loosen rtol/atol")
 
-    def _sample(self, rows, ta, ha, t_new, xc):
+    def _sample(self, rows, ta, ha, t_new, cf):
         """The states and outputs at the requested times in (ta, t_new]
-        of accepted steps, from their continuous extension (xc (5, k, n),
-        the coefficients of theta^0..4; outputs at a breakpoint are right
-        limits, as in the single runs)."""
+        of accepted steps, from their continuous extension (cf (k, 5,
+        n + ny), the coefficients of theta^0..4 of the states and the
+        outputs; outputs at a breakpoint are right limits, as in the
+        single runs)."""
         T = self.T
         lo = np.searchsorted(T, ta, side="right")
         cnt = np.searchsorted(T, t_new, side="right") - lo
         total = int(cnt.sum())
         if not total:
             return
-        loc = np.repeat(np.arange(rows.size), cnt)
-        idx = lo[loc] + np.arange(total) - np.repeat(np.cumsum(cnt) - cnt,
-                                                     cnt)
-        th = ((T[idx] - ta[loc]) / ha[loc])[:, None]
-        c = xc[:, loc]                                  # (5, p, n)
-        x = c[4] * th
+        idx = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt - lo, cnt)
+        th = ((T[idx] - np.repeat(ta, cnt)) / np.repeat(ha, cnt))[:, None]
+        c = np.repeat(cf, cnt, axis=0)                  # (p, 5, n + ny)
+        v = c[:, 4] * th
         for i in (3, 2, 1):
-            x += c[i]
-            x *= th
-        x += c[0]
-        r = rows[loc]
-        y = np.einsum("pij,pj->pi", self.Cy[r], x) + self.dyu[r]
+            v += c[:, i]
+            v *= th
+        v += c[:, 0]
+        r = np.repeat(rows, cnt)
         if self._read_outputs:
             q = (T[idx][:, None] - self.tau[r])[:, None, :]
-            w = self.read(self.cur[r][:, None, :], q,
-                          q + 0.5e-9 * ha[loc][:, None, None])[0]
-            y = y + (self.Dyw[r] @ w[:, 0, :, None])[:, :, 0]
-        flat = r * T.size + idx
-        self._X[flat] = x
-        self._Y[flat] = y
-
+            w = self.read(self.cur[r][:, None, :], q, q + 0.5e-9 * np.repeat(
+                ha, cnt)[:, None, None])[0]
+            v[:, self.n:] += (self.Dyw[r] @ w[:, 0, :, None])[:, :, 0]
+        self._XY[r * T.size + idx] = v
 
 def _horner(c, th):
     """sum_i c[..., i] th^i of quartic coefficients c (..., 5)."""
@@ -663,6 +672,7 @@ class _Working:
         self.A = _block_diagonal(own.A[rows])
         self.Bw = _block_diagonal(own.Bw[rows])
         self.Cz = _block_diagonal(own.Cz[rows])
+        self.Cy = _block_diagonal(own.Cy[rows])
         self.bu = own.bu[rows].reshape(-1)
         self.tau = own.tau[rows][:, None, :]
         self.tau_min = own.tau_min[rows]
@@ -673,12 +683,40 @@ def _member_breakpoints(t0, t_end, tau, max_count):
     computes it: one propagation per distinct set of delays (the members
     sharing it get the same times), never one scaled schedule for all
     (its merge tolerance would follow the smallest delay of the ensemble
-    and merge away the levels of the others)."""
+    and merge away the levels of the others); the sets of one distinct
+    delay all at once (`_multiples`)."""
     sets, which = np.unique(tau, axis=0, return_inverse=True)
     which = np.asarray(which).reshape(-1)
-    own = [propagate_breakpoints(t0, t_end, d, neutral=False, max_level=5,
-                                 max_count=max_count) for d in sets]
+    one = np.all(sets == sets[:, :1], axis=1) & (sets[:, 0] > 0) & \
+        np.isfinite(sets[:, 0])
+    own = [np.empty(0)] * len(sets)
+    for i, b in zip(np.flatnonzero(one), _multiples(
+            t0, t_end, sets[one, 0], max_count)):
+        own[i] = b
+    for i in np.flatnonzero(~one):
+        own[i] = propagate_breakpoints(t0, t_end, sets[i], neutral=False,
+                                       max_level=5, max_count=max_count)
     return [own[i] for i in which]
+
+
+def _multiples(t0, t_end, d, max_count):
+    """`propagate_breakpoints` (level 5) of single positive delays d (S,),
+    all at once: the sums d, d + d, ... level by level, kept while within
+    the span and `max_count`, merged where closer than its tolerance."""
+    span = t_end - t0
+    if span <= 0 or not d.size:
+        return [np.empty(0)] * d.size
+    lev = np.empty((d.size, 5))
+    a = np.zeros(d.size)
+    for j in range(5):
+        a = a + d
+        lev[:, j] = a
+    keep = (lev <= span * (1 + 1e-14)) & (d <= span)[:, None] & (
+        np.arange(5) < max_count)
+    keep = np.logical_and.accumulate(keep, axis=1)
+    tol = 1e-12 * max(span, 1.0)
+    keep[:, 1:] &= np.diff(lev, axis=1) > tol
+    return [t0 + r[k] for r, k in zip(lev, keep)]
 
 
 #: members per own-steps run (bounds the memory of the responses and of

@@ -20,7 +20,7 @@ import numpy as np
 from .method import LongRunWarning, StiffnessWarning
 
 __all__ = ["StepController", "StiffnessSwitch", "initial_step",
-           "warn_many_steps", "INSIDE_FROM", "MANY_STEPS"]
+           "initial_steps", "warn_many_steps", "INSIDE_FROM", "MANY_STEPS"]
 
 #: steps longer than the smallest delay (whose reads inside the step are
 #: iterated) are taken when the step control asks for more than this many
@@ -55,18 +55,47 @@ def initial_step(x, k1, t0: float, t_end: float, *, rtol: float,
                  atol: float, fixed_step=None, first_step=None) -> float:
     """The first step's length: `fixed_step`, `first_step`, or 1 % of
     |x| / |x'| in the scaled rms norm (1e-6 when either is tiny), kept
-    clear of the underflow test and within a tenth of the span."""
+    clear of the underflow test and within a tenth of the span
+    (`initial_steps` of one row)."""
     if fixed_step is not None:
         return float(fixed_step)
     if first_step is not None:
         return float(first_step)
+    return float(initial_steps(np.asarray(x)[None], np.asarray(k1)[None],
+                               t0, t_end, rtol=rtol, atol=atol)[0])
+
+
+def initial_steps(x, k1, t0: float, t_end: float, *, rtol,
+                  atol) -> np.ndarray:
+    """`initial_step` of each row of x and k1 (N, n): 1 % of |x| / |x'|
+    in the scaled rms norm of the row (1e-6 when either is tiny), kept
+    clear of the underflow test and within a tenth of the span."""
     scale = atol + rtol * np.abs(x)
-    d0, d1 = _rms(x / scale), _rms(k1 / scale)
-    h = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    d0, d1 = _rms_rows(x / scale), _rms_rows(k1 / scale)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / d1)
     # a tiny atol on a state starting at 0 with a non-zero slope makes
     # d1 huge: keep the first step clear of the underflow test
-    h = max(h, 100 * np.finfo(float).eps * max(1.0, abs(t0), abs(t_end)))
-    return min(h, 0.1 * (t_end - t0))
+    h = np.maximum(h, 100 * np.finfo(float).eps * max(1.0, abs(t0),
+                                                      abs(t_end)))
+    return np.minimum(h, 0.1 * (t_end - t0))
+
+
+def _rms_rows(v):
+    """`_rms` of each row of v (N, n), the same sums row by row."""
+    if not v.shape[1]:
+        return np.zeros(v.shape[0])
+    big = np.max(np.abs(v), axis=1)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        out = np.sqrt(np.mean(v * v, axis=1))
+        odd = ~((0.0 < big) & (big < 1e150))
+        if odd.any():
+            # scaled first, so that squares cannot overflow
+            b = big[odd][:, None]
+            out[odd] = np.where((0.0 < big[odd]) & (big[odd] < np.inf),
+                                big[odd] * np.sqrt(np.mean(
+                                    (v[odd] / b) ** 2, axis=1)), big[odd])
+    return out
 
 
 def warn_many_steps(span: float, caps, max_steps: int,
