@@ -376,8 +376,8 @@ class OwnSteps:
                           K0)
         change = np.zeros(k)
         failed = np.zeros(k, dtype=bool)
-        inside = np.flatnonzero(ha > work.tau_min * (1 + 1e-12))
-        if inside.size:
+        inside = ha > work.tau_min * (1 + 1e-12)
+        if inside.any():
             self._iterate(work, inside, ta, xa, ha, q, qi, W, K, x_new,
                           change, failed)
         err = np.abs(_DP.E @ K)
@@ -386,9 +386,9 @@ class OwnSteps:
         en = err.reshape(k, n).max(axis=1) if n else np.zeros(k)
         return x_new, K, en + change, failed
 
-    def _iterate(self, work, sub, ta, xa, ha, q, qi, W, K, x_new, change,
-                 failed):
-        """The iteration of the members `sub` (of the working set) whose
+    def _iterate(self, work, inside, ta, xa, ha, q, qi, W, K, x_new,
+                 change, failed):
+        """The iteration of the working members `inside` (a mask) whose
         steps read inside themselves; K, x_new, change and failed are
         updated in place for them.
 
@@ -397,86 +397,48 @@ class OwnSteps:
         rounds are W -> F0 + M (W - W0) with the reads' map M of the step
         (`_read_map`), one small product per member, and the stages of
         the last reads are those of W0 moved by their map.  The rounds
-        stop, fail and count as the single run's."""
-        n = self.n
-        rows = work.rows[sub]
-        s = sub.size
-        tas, hs = ta[sub], ha[sub]
+        stop, fail and count as the single run's.  All working members
+        are carried (the others do not move: no rows to gather)."""
+        k, n, m = work.rows.size, self.n, self.m
         # (stage 1 reads at t - tau: never inside the step)
-        inner = qi[sub, 1:] > tas[:, None, None]            # (s, 5, m)
-        th = np.where(inner, (q[sub, 1:] - tas[:, None, None])
-                      / hs[:, None, None], 0.0)
-        cols = (sub[:, None] * n + np.arange(n)).reshape(-1)
-        Ks = K[:, cols].reshape(7, s, n)
-        xs = xa.reshape(-1, n)[sub]
-        Cz = self.Cz[rows]
-        W0 = W[sub, 1:]
+        inner = (qi[:, 1:] > ta[:, None, None]) & inside[:, None, None]
+        th = np.where(inner, (q[:, 1:] - ta[:, None, None])
+                      / ha[:, None, None], 0.0)             # (k, 5, m)
+        hn = np.repeat(ha, n)
         # round 0: the step's own piece of the delay lines at the nodes
-        Qh = np.einsum("snk,sp->pnk", Ks, _DP.P) * hs[:, None]
-        xc = np.concatenate([xs[None], Qh])                 # (5, s, n)
-        zc = np.einsum("kmn,pkn->kmp", Cz, xc)              # (s, m, 5)
-        zc[:, :, 0] += self.dzu[rows]
-        F0 = np.where(inner, _horner(zc[:, None], th), W0).reshape(s, -1)
-        dK, dx, M = self._read_map(rows, hs, Cz, th, inner)
-        W0 = W0.reshape(s, -1)
+        xc = np.empty((5, k * n))
+        xc[0] = xa
+        np.multiply(_DP.P.T @ K, hn, out=xc[1:])
+        zc = (work.Cz @ xc.T).reshape(k, m, 5)
+        zc[:, :, 0] += work.dzu
+        W0 = W[:, 1:]
+        F0 = np.where(inner, _horner(zc[:, None], th), W0).reshape(k, -1)
+        dK, dx, M = _read_map(work, hn, th, inner)
+        W0 = W0.reshape(k, -1)
         Wc = W0
-        previous = np.full(s, np.inf)
-        active = np.ones(s, dtype=bool)
-        bad = np.zeros(s, dtype=bool)
-        ch = np.zeros(s)
+        previous = np.full(k, np.inf)
+        active = inside.copy()
+        ch = change
         for rnd in range(ITERATION_MAX):
             Wn = F0 if rnd == 0 else F0 + np.einsum("sij,sj->si", M,
                                                     Wc - W0)
             c = np.max(np.abs(Wn - Wc) / (self.atol + self.rtol * np.abs(
                 Wn)), axis=1)
             c[np.isnan(c)] = np.inf
-            ch = np.where(active, c, ch)
+            ch[active] = c[active]
             go = c > ITERATION_TOL
             worse = active & go & (c >= previous) & (rnd >= 2)
-            bad |= worse
+            failed |= worse
             previous = np.where(active, c, previous)
             active &= go & ~worse
             if not active.any():
                 break
             Wc = np.where(active[:, None], Wn, Wc)
         else:
-            bad |= active
-        change[sub] = ch
-        failed[sub] = bad
-        dW = Wc - W0
-        K[:, cols] = (Ks + np.einsum("psnb,sb->psn", dK, dW)).reshape(7, -1)
-        x_new[cols] = (x_new[cols].reshape(s, n) + np.einsum(
-            "snb,sb->sn", dx, dW)).reshape(-1)
-
-    def _read_map(self, rows, h, Cz, th, inner):
-        """The derivatives, by the reads at nodes 2..6 (s, 5 m: node-major)
-        of the members `rows` with steps h, of their stages (dK (7, s, n,
-        5 m)), of their step ends (dx (s, n, 5 m)), and of the reads of
-        the step's own piece at the inner nodes (M (s, 5 m, 5 m); rows
-        of the nodes outside the step zero)."""
-        s, n, m = rows.size, self.n, self.m
-        A, Bw = self.A[rows], self.Bw[rows]
-        nb = 5 * m
-        dK = np.zeros((7, s, n, 5, m))
-        hb = h[:, None, None]
-        for i in range(1, 6):
-            acc = np.tensordot(_DP.A[i, :i], dK[:i], 1).reshape(s, n, nb)
-            dK[i] = (A @ (hb * acc)).reshape(s, n, 5, m)
-            dK[i, :, :, i - 1] += Bw
-        dx = hb * np.tensordot(_DP.B, dK[:6], 1).reshape(s, n, nb)
-        dK[6] = (A @ dx).reshape(s, n, 5, m)
-        dK[6, :, :, 4] += Bw
-        dK = dK.reshape(7, s, n, nb)
-        # the piece's coefficients of theta^1..4, then the reads
-        G = np.einsum("tp,tsnb->spnb", _DP.P, dK) * h[:, None, None, None]
-        Z = np.einsum("scn,spnb->scpb", Cz, G)              # (s, m, 4, nb)
-        t = th[..., None]                                   # (s, 5, m, 1)
-        Z = Z[:, None]
-        M = Z[:, :, :, 3] * t
-        for i in (2, 1, 0):
-            M = (M + Z[:, :, :, i]) * t
-        M[~inner] = 0.0
-        return dK, dx, M.reshape(s, nb, nb)
+            failed |= active
+        dW = np.repeat(Wc - W0, n, axis=0)                  # (k n, 5 m)
+        K += np.sum(dK * dW, axis=2)
+        x_new += np.sum(dx * dW, axis=1)
 
     def _iteration(self, work, live):
         """One attempted step of every working member (those `live` still
@@ -629,6 +591,36 @@ class OwnSteps:
             v[:, self.n:] += (self.Dyw[r] @ w[:, 0, :, None])[:, :, 0]
         self._XY[r * T.size + idx] = v
 
+def _read_map(work, hn, th, inner):
+    """The derivatives, by the reads at nodes 2..6 (5 m of them,
+    node-major) of the working members with steps hn (per state), of
+    their stages (dK (7, k n, 5 m)), of their step ends (dx (k n, 5 m))
+    and of the reads of the step's own piece at the inner nodes (M (k,
+    5 m, 5 m); rows of the nodes outside the step zero)."""
+    k, _, m = th.shape
+    kn, nb = hn.size, 5 * m
+    dK = np.zeros((7, kn, 5, m))
+    hb = hn[:, None]
+    for i in range(1, 6):
+        acc = (_DP.A[i, :i] @ dK[:i].reshape(i, -1)).reshape(kn, nb)
+        dK[i] = (work.A @ (hb * acc)).reshape(kn, 5, m)
+        dK[i, :, i - 1] += work.Bw_dense
+    dK = dK.reshape(7, kn, nb)
+    dx = hb * (_DP.B @ dK[:6].reshape(6, -1)).reshape(kn, nb)
+    dK[6] = work.A @ dx
+    dK[6].reshape(kn, 5, m)[:, 4] += work.Bw_dense
+    # the piece's coefficients of theta^1..4, then the reads
+    G = (_DP.P.T @ dK.reshape(7, -1)).reshape(4, kn, nb) * hb
+    Z = (work.Cz @ G.transpose(1, 0, 2).reshape(kn, -1)).reshape(
+        k, 1, m, 4, nb)
+    t = th[..., None]                                   # (k, 5, m, 1)
+    M = Z[..., 3, :] * t
+    for i in (2, 1, 0):
+        M += Z[..., i, :]
+        M *= t
+    M[~inner] = 0.0
+    return dK, dx, M.reshape(k, nb, nb)
+
 def _horner(c, th):
     """sum_i c[..., i] th^i of quartic coefficients c (..., 5)."""
     v = c[..., 4] * th
@@ -673,6 +665,8 @@ class _Working:
         self.Bw = _block_diagonal(own.Bw[rows])
         self.Cz = _block_diagonal(own.Cz[rows])
         self.Cy = _block_diagonal(own.Cy[rows])
+        self.Bw_dense = own.Bw[rows].reshape(-1, own.m)
+        self.dzu = own.dzu[rows]
         self.bu = own.bu[rows].reshape(-1)
         self.tau = own.tau[rows][:, None, :]
         self.tau_min = own.tau_min[rows]
