@@ -251,16 +251,17 @@ class Ensemble:
         """simulate on the members' own steps (`own_steps`)."""
         s0 = self._systems[0]
         x0, xh = self._own_states(T, initial_state, history)
-        runs = run_own(self._systems, self._data, inputs, x0, xh, T,
-                       options)
+        X, Y, success, messages = run_own(self._systems, self._data,
+                                          inputs, x0, xh, T, options)
         u = np.repeat(_constant(inputs, s0.ninputs)[:, None], T.size, 1)
         out = []
-        for i, (X, Y, ok, msg) in enumerate(runs):
-            k = T.size if ok else _reached(X, Y)
+        for i in range(len(self)):
+            ok = bool(success[i])
+            k = T.size if ok else _reached(X[i], Y[i])
             out.append(self._member_response(
-                i, T[:k], Y[:, :k], X[:, :k], u[:, :k],
+                i, T[:k], Y[i, :, :k], X[i, :, :k], u[:, :k],
                 f"Delayed response of {self._systems[i].name} (member {i})",
-                None, ok, msg))
+                None, ok, messages[i]))
         return _stepped(EnsembleResponseList(out, self.points), "own", "")
 
     def _step_own(self, T, x0, options):
@@ -269,26 +270,28 @@ class Ensemble:
         nu = s0.ninputs
         hist = options.pop("history", None)
         x0s, xh = self._own_states(T, x0, hist)
-        traces = []
+        # per input: (X, Y, success, messages) of all members
+        runs = []
         for j in range(nu):
             e = np.zeros(nu)
             e[j] = 1.0
-            traces.append(run_own(self._systems, self._data, e, x0s, xh, T,
-                                  options))
+            runs.append(run_own(self._systems, self._data, e, x0s, xh, T,
+                                options))
+        # (members, states or outputs, inputs, times)
+        X = np.stack([r[0] for r in runs], axis=2)
+        Y = np.stack([r[1] for r in runs], axis=2)
+        success = np.all([r[2] for r in runs], axis=0)
         uout = np.zeros((nu, nu, T.size))
         for j in range(nu):
             uout[j, j] = 1.0
         labels = [f"From {lab}" for lab in s0.input_labels]
-        out, stopped = [], 0
+        out = []
         for i in range(len(self)):
-            runs = [tr[i] for tr in traces]
-            ok = all(r[2] for r in runs)
-            stopped += not ok
             out.append(self._member_response(
-                i, T, np.stack([r[1] for r in runs], axis=1),
-                np.stack([r[0] for r in runs], axis=1), uout,
+                i, T, Y[i], X[i], uout,
                 f"Step response for {self._systems[i].name} (member {i})",
-                labels, ok, "; ".join(r[3] for r in runs)))
+                labels, bool(success[i]), "; ".join(r[3][i] for r in runs)))
+        stopped = int(np.sum(~success))
         if stopped:
             warnings.warn(f"Ensemble.step_response: {stopped} members' "
                           "integrations stopped early (their `message`s say "

@@ -718,9 +718,9 @@ def _multiples(t0, t_end, d, max_count):
 OWN_CHUNK = 4096
 
 
-def run_own(systems, mats, u, x0, xh, T, options) -> list[tuple]:
-    """The own-steps runs of all members (chunks of `OWN_CHUNK`): per
-    member (X (nstates, len T), Y (noutputs, len T), success, message),
+def run_own(systems, mats, u, x0, xh, T, options) -> tuple:
+    """The own-steps runs of all members (chunks of `OWN_CHUNK`): (X (N,
+    nstates, len T), Y (N, noutputs, len T), success (N,), messages),
     NaN past where a member stopped.  `options`: `simulate`'s, checked
     by it (only `OPTIONS`)."""
     from ..sim.simulate import _checked_options
@@ -732,11 +732,17 @@ def run_own(systems, mats, u, x0, xh, T, options) -> list[tuple]:
                          "auto", kw["rtol"], kw["atol"], kw["max_step"],
                          kw["max_abs"], None, kw["max_steps"],
                          kw["max_breakpoints"], None)
-    out: list[tuple] = []
+    runs = []
     for a in range(0, len(systems), OWN_CHUNK):
         sl = slice(a, a + OWN_CHUNK)
-        o = OwnSteps(systems[sl], mats[sl], u, x0[sl], xh[sl], T, rtol=rtol,
-                     atol=atol, max_step=max_step, max_steps=max_steps,
-                     max_abs=max_abs, max_breakpoints=max_bps).run()
-        out.extend(zip(o.X, o.Y, o.success.tolist(), o.messages))
-    return out
+        runs.append(OwnSteps(
+            systems[sl], mats[sl], u, x0[sl], xh[sl], T, rtol=rtol,
+            atol=atol, max_step=max_step, max_steps=max_steps,
+            max_abs=max_abs, max_breakpoints=max_bps).run())
+    if len(runs) == 1:
+        o = runs[0]
+        return o.X, o.Y, o.success, o.messages
+    return (np.concatenate([o.X for o in runs]),
+            np.concatenate([o.Y for o in runs]),
+            np.concatenate([o.success for o in runs]),
+            [msg for o in runs for msg in o.messages])
