@@ -170,6 +170,15 @@ class OwnSteps:
         self.tau = np.array([s.delays for s in systems], dtype=float)
         self.tau_min = self.tau.min(axis=1)
         self.N, self.n, self.m = A.shape[0], A.shape[1], self.tau.shape[1]
+        # A^j Bw (j < 6: the iteration's map, `_read_map`), as (N, 6 m,
+        # n) rows (j, channel), and the Markov parameters Cz A^j Bw
+        kry = [self.Bw]
+        for _ in range(1, _JP):
+            kry.append(A @ kry[-1])
+        kry = np.stack(kry, axis=1)                     # (N, 6, n, m)
+        self.markov = (self.Cz[:, None] @ kry).reshape(self.N, _JP, -1)
+        self.kry = np.ascontiguousarray(kry.transpose(0, 1, 3, 2)).reshape(
+            self.N, _JP * self.m, self.n)
         self.T = np.asarray(timepts, dtype=float)
         self.t0, self.t_end = float(self.T[0]), float(self.T[-1])
         self.rtol, self.atol = float(rtol), float(atol)
@@ -273,7 +282,7 @@ class OwnSteps:
             self._pending = 0
             self._sample(np.concatenate(rows), np.concatenate(ta),
                          np.concatenate(ha), np.concatenate(t_new),
-                         np.concatenate(cf))
+                         np.concatenate(cf, axis=1))
 
     def read(self, start, q, qi):
         """The delay lines at times q (k, r, m) (channel j in column j),
@@ -413,7 +422,7 @@ class OwnSteps:
         zc[:, :, 0] += work.dzu
         W0 = W[:, 1:]
         F0 = np.where(inner, _horner(zc[:, None], th), W0).reshape(k, -1)
-        dK, dx, M = _read_map(work, hn, th, inner)
+        M = _read_map(work, ha, th, inner)
         W0 = W0.reshape(k, -1)
         Wc = W0
         previous = np.full(k, np.inf)
@@ -436,9 +445,14 @@ class OwnSteps:
             Wc = np.where(active[:, None], Wn, Wc)
         else:
             failed |= active
-        dW = np.repeat(Wc - W0, n, axis=0)                  # (k n, 5 m)
-        K += np.sum(dK * dW, axis=2)
-        x_new += np.sum(dx * dW, axis=1)
+        # the stages and step ends moved by the reads' change
+        H = ha[:, None] ** np.arange(_JP)                   # (k, 6)
+        U = np.einsum("ilj,slc->sijc", _C_MOVE, (Wc - W0).reshape(k, 5, m))
+        U *= H[:, None, :, None]
+        U[:, 7] *= ha[:, None, None]
+        d = U.reshape(k, 8, -1) @ work.kry                  # (k, 8, n)
+        K += d[:, :7].transpose(1, 0, 2).reshape(7, -1)
+        x_new += d[:, 7].reshape(-1)
 
     def _iteration(self, work, live):
         """One attempted step of every working member (those `live` still
@@ -518,11 +532,11 @@ class OwnSteps:
         self.owner[new] = rows
         self.nxt[self.tail[rows]] = new
         self.tail[rows] = new
-        # the pieces of the states and outputs (k, 5, n + ny)
-        cf = np.empty((k, 5, n + ny))
-        cf[:, :, :n] = xc.transpose(1, 0, 2)
-        cf[:, :, n:] = yc.transpose(0, 2, 1)
-        cf[:, 0, n:] += self.dyu[rows]
+        # the pieces of the states and outputs (5, k, n + ny)
+        cf = np.empty((5, k, n + ny))
+        cf[:, :, :n] = xc
+        cf[:, :, n:] = yc.transpose(2, 0, 1)
+        cf[0, :, n:] += self.dyu[rows]
         if self._read_outputs:      # the outputs read the delay lines
             self._sample(rows, ta, ha, t_new, cf)
         else:
@@ -565,7 +579,7 @@ class OwnSteps:
 
     def _sample(self, rows, ta, ha, t_new, cf):
         """The states and outputs at the requested times in (ta, t_new]
-        of accepted steps, from their continuous extension (cf (k, 5,
+        of accepted steps, from their continuous extension (cf (5, k,
         n + ny), the coefficients of theta^0..4 of the states and the
         outputs; outputs at a breakpoint are right limits, as in the
         single runs)."""
@@ -577,13 +591,14 @@ class OwnSteps:
             return
         idx = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt - lo, cnt)
         th = ((T[idx] - np.repeat(ta, cnt)) / np.repeat(ha, cnt))[:, None]
-        c = np.repeat(cf, cnt, axis=0)                  # (p, 5, n + ny)
-        v = c[:, 4] * th
+        loc = np.repeat(np.arange(rows.size), cnt)
+        v = np.take(cf[4], loc, axis=0)                 # (p, n + ny)
+        v *= th
         for i in (3, 2, 1):
-            v += c[:, i]
+            v += np.take(cf[i], loc, axis=0)
             v *= th
-        v += c[:, 0]
-        r = np.repeat(rows, cnt)
+        v += np.take(cf[0], loc, axis=0)
+        r = rows[loc]
         if self._read_outputs:
             q = (T[idx][:, None] - self.tau[r])[:, None, :]
             w = self.read(self.cur[r][:, None, :], q, q + 0.5e-9 * np.repeat(
@@ -591,35 +606,20 @@ class OwnSteps:
             v[:, self.n:] += (self.Dyw[r] @ w[:, 0, :, None])[:, :, 0]
         self._XY[r * T.size + idx] = v
 
-def _read_map(work, hn, th, inner):
+def _read_map(work, h, th, inner):
     """The derivatives, by the reads at nodes 2..6 (5 m of them,
-    node-major) of the working members with steps hn (per state), of
-    their stages (dK (7, k n, 5 m)), of their step ends (dx (k n, 5 m))
-    and of the reads of the step's own piece at the inner nodes (M (k,
-    5 m, 5 m); rows of the nodes outside the step zero)."""
+    node-major), of the reads of the step's own piece at the inner nodes
+    of the working members with steps h: (k, 5 m, 5 m), the rows of the
+    nodes outside the step zero.  From the Markov parameters Cz A^j Bw
+    (`_C_PIECE`)."""
     k, _, m = th.shape
-    kn, nb = hn.size, 5 * m
-    dK = np.zeros((7, kn, 5, m))
-    hb = hn[:, None]
-    for i in range(1, 6):
-        acc = (_DP.A[i, :i] @ dK[:i].reshape(i, -1)).reshape(kn, nb)
-        dK[i] = (work.A @ (hb * acc)).reshape(kn, 5, m)
-        dK[i, :, i - 1] += work.Bw_dense
-    dK = dK.reshape(7, kn, nb)
-    dx = hb * (_DP.B @ dK[:6].reshape(6, -1)).reshape(kn, nb)
-    dK[6] = work.A @ dx
-    dK[6].reshape(kn, 5, m)[:, 4] += work.Bw_dense
-    # the piece's coefficients of theta^1..4, then the reads
-    G = (_DP.P.T @ dK.reshape(7, -1)).reshape(4, kn, nb) * hb
-    Z = (work.Cz @ G.transpose(1, 0, 2).reshape(kn, -1)).reshape(
-        k, 1, m, 4, nb)
-    t = th[..., None]                                   # (k, 5, m, 1)
-    M = Z[..., 3, :] * t
-    for i in (2, 1, 0):
-        M += Z[..., i, :]
-        M *= t
+    Hg = h[:, None] ** np.arange(1, _JP + 1)            # h^(j+1)
+    Tg = _C_PIECE[None] * Hg[:, None, None, :]          # (k, 4, 5, 6)
+    Z = (Tg.reshape(k, 20, _JP) @ work.markov).reshape(k, 4, 5, m, m)
+    t = th[..., None] ** np.arange(1, 5)                # (k, 5, m, 4)
+    M = np.einsum("sncp,splcd->sncld", t, Z)
     M[~inner] = 0.0
-    return dK, dx, M.reshape(k, nb, nb)
+    return M.reshape(k, 5 * m, 5 * m)
 
 def _horner(c, th):
     """sum_i c[..., i] th^i of quartic coefficients c (..., 5)."""
@@ -641,6 +641,32 @@ def _dopri(Ax, x, h, BW, K0):
     K[6] = Ax(x_new) + BW[5]
     return x_new, K
 
+
+
+def _read_polynomials():
+    """The derivatives by the reads at nodes 2..6 (l = 0..4) of the
+    stages, step end and piece of a Dormand-Prince step of x' = A x +
+    Bw w, as polynomials in h A applied to Bw: dK_i/dw_l = sum_j
+    CK[i, l, j] (h A)^j Bw (stages i = 0..6), dx/dw_l = sum_j CX[l, j]
+    h (h A)^j Bw, and the piece's theta^(p+1) coefficient sum_j
+    CG[p, l, j] h (h A)^j Bw (p = 0..3): the stage recursion of
+    `_dopri` run on the coefficients."""
+    CK = np.zeros((7, 5, _JP))
+    for i in range(1, 6):
+        CK[i, :, 1:] = np.tensordot(_DP.A[i, :i], CK[:i], 1)[:, :-1]
+        CK[i, i - 1, 0] += 1.0
+    CX = np.tensordot(_DP.B, CK[:6], 1)
+    CK[6, :, 1:] = CX[:, :-1]
+    CK[6, 4, 0] += 1.0
+    CG = np.tensordot(_DP.P.T, CK, 1)
+    return CK, CX, CG
+
+
+#: powers of h A in the polynomials of `_read_polynomials`
+_JP = 6
+_CK, _CX, _C_PIECE = _read_polynomials()
+#: the stages' and step end's rows (moved by a change of the reads)
+_C_MOVE = np.concatenate([_CK, _CX[None]])
 
 def _block_diagonal(M):
     """The block-diagonal CSR matrix of the blocks M (k, r, c)."""
@@ -665,8 +691,8 @@ class _Working:
         self.Bw = _block_diagonal(own.Bw[rows])
         self.Cz = _block_diagonal(own.Cz[rows])
         self.Cy = _block_diagonal(own.Cy[rows])
-        self.Bw_dense = own.Bw[rows].reshape(-1, own.m)
         self.dzu = own.dzu[rows]
+        self.kry, self.markov = own.kry[rows], own.markov[rows]
         self.bu = own.bu[rows].reshape(-1)
         self.tau = own.tau[rows][:, None, :]
         self.tau_min = own.tau_min[rows]
