@@ -432,3 +432,37 @@ def test_the_pool_keeps_only_the_pieces_reads_can_reach(monkeypatch):
     for m, y in zip(members, kept.Y):
         single = wc.simulate(m, T, 1.0)
         assert np.max(np.abs(y - single.y)) < 1e-9 * np.max(np.abs(y)) + 1e-9
+
+
+def test_read_polynomials_are_the_stage_recursion():
+    # the stages, step end and piece of one Dormand-Prince step of
+    # x' = A x + Bw w(node) (own_steps._dopri) move with a change of the
+    # reads at node l as the polynomials in h A say
+    from wavecontrol.sim.dopri import DormandPrince54 as DP
+    rng = np.random.default_rng(3)
+    n, m, h = 3, 2, 0.37
+    A, Bw = rng.standard_normal((n, n)), rng.standard_normal((n, m))
+    x, K0 = rng.standard_normal(n), rng.standard_normal(n)
+    W = rng.standard_normal((6, m))
+
+    def step(W):
+        BW = W @ Bw.T
+        return own_steps._dopri(lambda v: A @ v, x, np.full(n, h), BW, K0)
+
+    x1, K1 = step(W)
+    CK, CX, CG = own_steps._read_polynomials()
+    hA = [np.linalg.matrix_power(h * A, j) @ Bw for j in range(6)]
+    for l in range(5):
+        e = np.zeros((6, m))
+        e[l + 1] = rng.standard_normal(m)
+        x2, K2 = step(W + e)
+        dK = [sum(CK[i, l, j] * hA[j] for j in range(6)) @ e[l + 1]
+              for i in range(7)]
+        np.testing.assert_allclose(K2 - K1, dK, atol=1e-12)
+        np.testing.assert_allclose(x2 - x1, h * sum(
+            CX[l, j] * hA[j] for j in range(6)) @ e[l + 1], atol=1e-12)
+        # the piece's coefficients of theta^1..4 (h K^T P)
+        dG = h * DP.P.T @ (K2 - K1)
+        np.testing.assert_allclose(dG, [h * sum(
+            CG[p, l, j] * hA[j] for j in range(6)) @ e[l + 1]
+            for p in range(4)], atol=1e-12)

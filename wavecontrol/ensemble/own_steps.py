@@ -642,7 +642,6 @@ def _dopri(Ax, x, h, BW, K0):
     return x_new, K
 
 
-
 def _read_polynomials():
     """The derivatives by the reads at nodes 2..6 (l = 0..4) of the
     stages, step end and piece of a Dormand-Prince step of x' = A x +
