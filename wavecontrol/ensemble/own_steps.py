@@ -67,6 +67,8 @@ _SIDE = (0.5 - _NODES) * 1e-9
 #: the deferred samples are taken when this many pieces wait (in one
 #: pass: a pass over more than fit in the caches is slower)
 SAMPLE_EVERY = 4096
+#: rounds of the iteration taken at once (`_rounds`)
+_BLOCK = 4
 #: steps this short (relative to the time) are an underflow
 _FLOOR = 10 * np.finfo(float).eps
 
@@ -424,31 +426,13 @@ class OwnSteps:
         F0 = np.where(inner, _horner(zc[:, None], th), W0).reshape(k, -1)
         M = _read_map(work, ha, th, inner)
         W0 = W0.reshape(k, -1)
-        Wc = W0
-        previous = np.full(k, np.inf)
-        active = inside.copy()
-        ch = change
-        for rnd in range(ITERATION_MAX):
-            Wn = F0 if rnd == 0 else F0 + np.einsum("sij,sj->si", M,
-                                                    Wc - W0)
-            c = np.max(np.abs(Wn - Wc) / (self.atol + self.rtol * np.abs(
-                Wn)), axis=1)
-            c[np.isnan(c)] = np.inf
-            ch[active] = c[active]
-            go = c > ITERATION_TOL
-            worse = active & go & (c >= previous) & (rnd >= 2)
-            failed |= worse
-            previous = np.where(active, c, previous)
-            active &= go & ~worse
-            if not active.any():
-                break
-            Wc = np.where(active[:, None], Wn, Wc)
-        else:
-            failed |= active
+        dW = _rounds(M, F0 - W0, W0, inside, change, failed, self.atol,
+                     self.rtol)
         # the stages and step ends moved by the reads' change
         H = ha[:, None] ** np.arange(_JP)                   # (k, 6)
-        U = np.einsum("ilj,slc->sijc", _C_MOVE, (Wc - W0).reshape(k, 5, m))
-        U *= H[:, None, :, None]
+        U = (_C_MOVE @ dW.reshape(k, 5, m).transpose(1, 0, 2).reshape(
+            5, -1)).reshape(8, _JP, k, m).transpose(2, 0, 1, 3)
+        U = U * H[:, None, :, None]
         U[:, 7] *= ha[:, None, None]
         d = U.reshape(k, 8, -1) @ work.kry                  # (k, 8, n)
         K += d[:, :7].transpose(1, 0, 2).reshape(7, -1)
@@ -606,6 +590,57 @@ class OwnSteps:
             v[:, self.n:] += (self.Dyw[r] @ w[:, 0, :, None])[:, :, 0]
         self._XY[r * T.size + idx] = v
 
+def _rounds(M, E, W0, inside, change, failed, atol, rtol):
+    """The rounds of the iteration of the members `inside`: the reads
+    W_r = W0 + D_r, D_0 = 0, D_(r+1) = E + M D_r (their own piece read
+    again), each member stopping at its first round whose change
+    |W_(r+1) - W_r| / (atol + rtol |W_(r+1)|) is at most `ITERATION_TOL`
+    (converged), or does not shrink from the round before (from round 2
+    on: failed), or at `ITERATION_MAX` rounds (failed); change and
+    failed are set in place.  Rounds are taken in blocks (all members at
+    once) until every member has stopped.  Returns the change of the
+    reads kept, W_r - W0 (k, 5 m)."""
+    k = E.shape[0]
+    D = [np.zeros_like(E)]
+    c = np.empty((0, k))
+    stop = np.zeros(k, dtype=bool)
+    while not np.all(stop | ~inside) and len(D) <= ITERATION_MAX:
+        r0 = len(D) - 1
+        for _ in range(min(_BLOCK, ITERATION_MAX - r0)):
+            D.append(E + np.einsum("sij,sj->si", M, D[-1]))
+        Dn = np.asarray(D[r0:])
+        num = np.abs(Dn[1:] - Dn[:-1])
+        num /= atol + rtol * np.abs(W0 + Dn[1:])
+        cb = num.max(axis=2)                            # (block, k)
+        cb[np.isnan(cb)] = np.inf
+        c = np.concatenate([c, cb])
+        stop = np.any(c <= ITERATION_TOL, axis=0) | np.any(
+            _worse(c), axis=0)
+    R = c.shape[0]
+    conv = c <= ITERATION_TOL
+    worse = _worse(c)
+    halt = conv | worse
+    # the round each member stops at (the last when it never does)
+    first = np.where(halt.any(axis=0), np.argmax(halt, axis=0), R - 1)
+    cols = np.arange(k)
+    ch = c[first, cols]
+    bad = worse[first, cols] | ~halt[first, cols]
+    change[inside] = ch[inside]
+    failed |= inside & bad
+    # kept: W_first, or W_R after the last round without stopping
+    keep = np.where(halt[first, cols], first, R)
+    D = np.asarray(D)
+    return np.where(inside[:, None], D[keep, cols], 0.0)
+
+
+def _worse(c):
+    """Rounds (rows of c) whose change is above the tolerance and does not
+    shrink from the round before, from round 2 on."""
+    w = np.zeros(c.shape, dtype=bool)
+    w[2:] = (c[2:] > ITERATION_TOL) & (c[2:] >= c[1:-1])
+    return w
+
+
 def _read_map(work, h, th, inner):
     """The derivatives, by the reads at nodes 2..6 (5 m of them,
     node-major), of the reads of the step's own piece at the inner nodes
@@ -664,8 +699,10 @@ def _read_polynomials():
 #: powers of h A in the polynomials of `_read_polynomials`
 _JP = 6
 _CK, _CX, _C_PIECE = _read_polynomials()
-#: the stages' and step end's rows (moved by a change of the reads)
-_C_MOVE = np.concatenate([_CK, _CX[None]])
+#: the stages' and step end's rows (moved by a change of the reads), as
+#: rows (stage, power) by node
+_C_MOVE = np.concatenate([_CK, _CX[None]]).transpose(0, 2, 1).reshape(
+    8 * _JP, 5)
 
 def _block_diagonal(M):
     """The block-diagonal CSR matrix of the blocks M (k, r, c)."""
