@@ -466,3 +466,41 @@ def test_read_polynomials_are_the_stage_recursion():
         np.testing.assert_allclose(dG, [h * sum(
             CG[p, l, j] * hA[j] for j in range(6)) @ e[l + 1]
             for p in range(4)], atol=1e-12)
+
+
+def test_rounds_stop_as_the_single_runs_loop():
+    # the rounds of all members at once stop, fail and keep the reads as
+    # the single run's loop (DormandPrince54.attempt) does member by
+    # member: contracting, slowly contracting (12 rounds), growing,
+    # oscillating, not finite, not inside
+    from wavecontrol.sim.method import ITERATION_MAX, ITERATION_TOL
+    rng = np.random.default_rng(5)
+    k, nb, atol, rtol = 7, 5, 1e-9, 1e-6
+    scale = [0.3, 0.97, 1.5, -1.0, 0.5, 0.2, 0.5]
+    M = np.array([s * np.eye(nb) + 1e-3 * rng.standard_normal((nb, nb))
+                  for s in scale])
+    E = 1e-3 * rng.standard_normal((k, nb))
+    E[4, 2] = np.nan
+    W0 = rng.standard_normal((k, nb))
+    inside = np.array([True] * 6 + [False])
+    change, failed = np.zeros(k), np.zeros(k, dtype=bool)
+    dW = own_steps._rounds(M, E, W0, inside, change, failed, atol, rtol)
+    for s in range(k):
+        if not inside[s]:
+            assert change[s] == 0 and not failed[s] and not dW[s].any()
+            continue
+        W, previous, bad = W0[s], np.inf, True
+        for rnd in range(ITERATION_MAX):
+            Wn = W0[s] + E[s] + M[s] @ (W - W0[s])
+            ch = np.max(np.abs(Wn - W) / (atol + rtol * np.abs(Wn)))
+            ch = np.inf if np.isnan(ch) else ch
+            if ch <= ITERATION_TOL:
+                bad = False
+                break
+            if ch >= previous and rnd >= 2:
+                break
+            previous, W = ch, Wn
+        assert failed[s] == bad
+        np.testing.assert_allclose(change[s], ch, rtol=1e-6)
+        np.testing.assert_allclose(dW[s], W - W0[s], rtol=1e-9, atol=1e-15)
+    assert failed.tolist() == [False, True, True, True, True, False, False]
