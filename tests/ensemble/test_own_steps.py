@@ -484,7 +484,8 @@ def test_rounds_stop_as_the_single_runs_loop():
     W0 = rng.standard_normal((k, nb))
     inside = np.array([True] * 6 + [False])
     change, failed = np.zeros(k), np.zeros(k, dtype=bool)
-    dW = own_steps._rounds(M, E, W0, inside, change, failed, atol, rtol)
+    dW = own_steps._rounds(M.transpose(1, 2, 0), E.T, W0.T, inside,
+                           change, failed, atol, rtol).T
     for s in range(k):
         if not inside[s]:
             assert change[s] == 0 and not failed[s] and not dW[s].any()

@@ -172,15 +172,15 @@ class OwnSteps:
         self.tau = np.array([s.delays for s in systems], dtype=float)
         self.tau_min = self.tau.min(axis=1)
         self.N, self.n, self.m = A.shape[0], A.shape[1], self.tau.shape[1]
-        # A^j Bw (j < 6: the iteration's map, `_read_map`), as (N, 6 m,
-        # n) rows (j, channel), and the Markov parameters Cz A^j Bw
+        # A^j Bw (j < 6: the iteration's map, `_read_map`) and the Markov
+        # parameters Cz A^j Bw, member-last
         kry = [self.Bw]
         for _ in range(1, _JP):
             kry.append(A @ kry[-1])
         kry = np.stack(kry, axis=1)                     # (N, 6, n, m)
-        self.markov = (self.Cz[:, None] @ kry).reshape(self.N, _JP, -1)
-        self.kry = np.ascontiguousarray(kry.transpose(0, 1, 3, 2)).reshape(
-            self.N, _JP * self.m, self.n)
+        self.markov = np.ascontiguousarray((self.Cz[:, None] @ kry).reshape(
+            self.N, _JP, -1).transpose(1, 2, 0))        # (6, m m, N)
+        self.kry = np.ascontiguousarray(kry.transpose(1, 3, 2, 0))
         self.T = np.asarray(timepts, dtype=float)
         self.t0, self.t_end = float(self.T[0]), float(self.T[-1])
         self.rtol, self.atol = float(rtol), float(atol)
@@ -411,32 +411,33 @@ class OwnSteps:
         stop, fail and count as the single run's.  All working members
         are carried (the others do not move: no rows to gather)."""
         k, n, m = work.rows.size, self.n, self.m
-        # (stage 1 reads at t - tau: never inside the step)
-        inner = (qi[:, 1:] > ta[:, None, None]) & inside[:, None, None]
-        th = np.where(inner, (q[:, 1:] - ta[:, None, None])
-                      / ha[:, None, None], 0.0)             # (k, 5, m)
+        # (member-last from here: (node 2..6, channel, member); stage 1
+        # reads at t - tau: never inside the step)
+        qT = q[:, 1:].transpose(1, 2, 0)
+        inner = (qi[:, 1:].transpose(1, 2, 0) > ta) & inside
+        th = np.where(inner, (qT - ta) / ha, 0.0)          # (5, m, k)
         hn = np.repeat(ha, n)
         # round 0: the step's own piece of the delay lines at the nodes
         xc = np.empty((5, k * n))
         xc[0] = xa
         np.multiply(_DP.P.T @ K, hn, out=xc[1:])
-        zc = (work.Cz @ xc.T).reshape(k, m, 5)
-        zc[:, :, 0] += work.dzu
-        W0 = W[:, 1:]
-        F0 = np.where(inner, _horner(zc[:, None], th), W0).reshape(k, -1)
+        zc = (work.Cz @ xc.T).reshape(k, m, 5).transpose(2, 1, 0)
+        v = zc[4] * th
+        for i in (3, 2, 1):
+            v = (v + zc[i]) * th
+        v += zc[0] + work.dzu.T
+        W0 = W[:, 1:].transpose(1, 2, 0)
+        E = np.where(inner, v - W0, 0.0).reshape(5 * m, k)
         M = _read_map(work, ha, th, inner)
-        W0 = W0.reshape(k, -1)
-        dW = _rounds(M, F0 - W0, W0, inside, change, failed, self.atol,
-                     self.rtol)
+        dW = _rounds(M, E, W0.reshape(5 * m, k), inside, change, failed,
+                     self.atol, self.rtol)
         # the stages and step ends moved by the reads' change
-        H = ha[:, None] ** np.arange(_JP)                   # (k, 6)
-        U = (_C_MOVE @ dW.reshape(k, 5, m).transpose(1, 0, 2).reshape(
-            5, -1)).reshape(8, _JP, k, m).transpose(2, 0, 1, 3)
-        U = U * H[:, None, :, None]
-        U[:, 7] *= ha[:, None, None]
-        d = U.reshape(k, 8, -1) @ work.kry                  # (k, 8, n)
-        K += d[:, :7].transpose(1, 0, 2).reshape(7, -1)
-        x_new += d[:, 7].reshape(-1)
+        U = (_C_MOVE @ dW.reshape(5, -1)).reshape(8, _JP, m, k)
+        U *= (ha ** np.arange(_JP)[:, None])[None, :, None, :]
+        U[7] *= ha
+        d = np.einsum("ijcs,jcns->ins", U, work.kry)        # (8, n, k)
+        K += d[:7].transpose(0, 2, 1).reshape(7, -1)
+        x_new += d[7].T.reshape(-1)
 
     def _iteration(self, work, live):
         """One attempted step of every working member (those `live` still
@@ -591,27 +592,27 @@ class OwnSteps:
         self._XY[r * T.size + idx] = v
 
 def _rounds(M, E, W0, inside, change, failed, atol, rtol):
-    """The rounds of the iteration of the members `inside`: the reads
-    W_r = W0 + D_r, D_0 = 0, D_(r+1) = E + M D_r (their own piece read
-    again), each member stopping at its first round whose change
-    |W_(r+1) - W_r| / (atol + rtol |W_(r+1)|) is at most `ITERATION_TOL`
-    (converged), or does not shrink from the round before (from round 2
-    on: failed), or at `ITERATION_MAX` rounds (failed); change and
-    failed are set in place.  Rounds are taken in blocks (all members at
-    once) until every member has stopped.  Returns the change of the
-    reads kept, W_r - W0 (k, 5 m)."""
-    k = E.shape[0]
+    """The rounds of the iteration of the members `inside` (member-last:
+    M (5 m, 5 m, k), E and W0 (5 m, k)): the reads W_r = W0 + D_r, D_0 =
+    0, D_(r+1) = E + M D_r (their own piece read again), each member
+    stopping at its first round whose change |W_(r+1) - W_r| / (atol +
+    rtol |W_(r+1)|) is at most `ITERATION_TOL` (converged), or does not
+    shrink from the round before (from round 2 on: failed), or at
+    `ITERATION_MAX` rounds (failed); change and failed are set in place.
+    Rounds are taken in blocks (all members at once) until every member
+    has stopped.  Returns the change of the reads kept, W_r - W0."""
+    k = E.shape[1]
     D = [np.zeros_like(E)]
     c = np.empty((0, k))
     stop = np.zeros(k, dtype=bool)
     while not np.all(stop | ~inside) and len(D) <= ITERATION_MAX:
         r0 = len(D) - 1
         for _ in range(min(_BLOCK, ITERATION_MAX - r0)):
-            D.append(E + np.einsum("sij,sj->si", M, D[-1]))
+            D.append(E + np.einsum("ijs,js->is", M, D[-1]))
         Dn = np.asarray(D[r0:])
         num = np.abs(Dn[1:] - Dn[:-1])
         num /= atol + rtol * np.abs(W0 + Dn[1:])
-        cb = num.max(axis=2)                            # (block, k)
+        cb = num.max(axis=1)                            # (block, k)
         cb[np.isnan(cb)] = np.inf
         c = np.concatenate([c, cb])
         stop = np.any(c <= ITERATION_TOL, axis=0) | np.any(
@@ -629,8 +630,7 @@ def _rounds(M, E, W0, inside, change, failed, atol, rtol):
     failed |= inside & bad
     # kept: W_first, or W_R after the last round without stopping
     keep = np.where(halt[first, cols], first, R)
-    D = np.asarray(D)
-    return np.where(inside[:, None], D[keep, cols], 0.0)
+    return np.where(inside, np.asarray(D)[keep, :, cols].T, 0.0)
 
 
 def _worse(c):
@@ -644,24 +644,21 @@ def _worse(c):
 def _read_map(work, h, th, inner):
     """The derivatives, by the reads at nodes 2..6 (5 m of them,
     node-major), of the reads of the step's own piece at the inner nodes
-    of the working members with steps h: (k, 5 m, 5 m), the rows of the
-    nodes outside the step zero.  From the Markov parameters Cz A^j Bw
-    (`_C_PIECE`)."""
-    k, _, m = th.shape
-    Hg = h[:, None] ** np.arange(1, _JP + 1)            # h^(j+1)
-    Tg = _C_PIECE[None] * Hg[:, None, None, :]          # (k, 4, 5, 6)
-    Z = (Tg.reshape(k, 20, _JP) @ work.markov).reshape(k, 4, 5, m, m)
-    t = th[..., None] ** np.arange(1, 5)                # (k, 5, m, 4)
-    M = np.einsum("sncp,splcd->sncld", t, Z)
-    M[~inner] = 0.0
-    return M.reshape(k, 5 * m, 5 * m)
-
-def _horner(c, th):
-    """sum_i c[..., i] th^i of quartic coefficients c (..., 5)."""
-    v = c[..., 4] * th
-    for i in (3, 2, 1):
-        v = (v + c[..., i]) * th
-    return v + c[..., 0]
+    of the working members with steps h (member-last: th and inner (5,
+    m, k)): (5 m, 5 m, k), the rows of the nodes outside the step zero.
+    From the Markov parameters Cz A^j Bw (`_C_PIECE`)."""
+    _, m, k = th.shape
+    mk = work.markov * (h ** np.arange(1, _JP + 1)[:, None])[:, None, :]
+    # the piece's coefficients of theta^(p+1): (p, l, c, c', member)
+    Z = (_C_PIECE.reshape(20, _JP) @ mk.reshape(_JP, -1)).reshape(
+        4, 5, m, m, k).transpose(0, 2, 1, 3, 4)       # (p, c, l, c', k)
+    M = np.zeros((5, m, 5, m, k))
+    t = th.copy()
+    for p in range(4):
+        M += t[:, :, None, None, :] * Z[p][None]
+        t *= th
+    M = np.where(inner[:, :, None, None, :], M, 0.0)
+    return M.reshape(5 * m, 5 * m, k)
 
 
 def _dopri(Ax, x, h, BW, K0):
@@ -728,7 +725,7 @@ class _Working:
         self.Cz = _block_diagonal(own.Cz[rows])
         self.Cy = _block_diagonal(own.Cy[rows])
         self.dzu = own.dzu[rows]
-        self.kry, self.markov = own.kry[rows], own.markov[rows]
+        self.kry, self.markov = own.kry[..., rows], own.markov[..., rows]
         self.bu = own.bu[rows].reshape(-1)
         self.tau = own.tau[rows][:, None, :]
         self.tau_min = own.tau_min[rows]
