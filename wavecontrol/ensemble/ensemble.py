@@ -278,8 +278,8 @@ class Ensemble:
             runs.append(run_own(self._systems, self._data, e, x0s, xh, T,
                                 options))
         # (members, states or outputs, inputs, times)
-        X = np.stack([r[0] for r in runs], axis=2)
-        Y = np.stack([r[1] for r in runs], axis=2)
+        X, Y = (np.stack([r[i] for r in runs], axis=2) if nu > 1 else
+                runs[0][i][:, :, None] for i in (0, 1))
         success = np.all([r[2] for r in runs], axis=0)
         uout = np.zeros((nu, nu, T.size))
         for j in range(nu):

@@ -394,7 +394,7 @@ class OwnSteps:
         err = np.abs(_DP.E @ K)
         err *= np.repeat(ha, n)
         err /= self.atol + self.rtol * np.maximum(np.abs(xa), np.abs(x_new))
-        en = err.reshape(k, n).max(axis=1) if n else np.zeros(k)
+        en = _row_max(err, n)
         return x_new, K, en + change, failed
 
     def _iterate(self, work, inside, ta, xa, ha, q, qi, W, K, x_new,
@@ -499,9 +499,9 @@ class OwnSteps:
         Qh = _DP.P.T @ K
         Qh *= np.repeat(ha, n)
         xc = np.concatenate([xa[None], Qh]).reshape(5, k, n)
-        zc = (work.Cz @ xc.reshape(5, -1).T).reshape(k, self.m, 5)
         ny = self.dyu.shape[1]
-        yc = (work.Cy @ xc.reshape(5, -1).T).reshape(k, ny, 5)
+        zyc = (work.Czy @ xc.reshape(5, -1).T).reshape(k, self.m + ny, 5)
+        zc, yc = zyc[:, :self.m], zyc[:, self.m:]
         rows = work.rows[ok]
         ta, ha, t_new = ta[ok], ha[ok], t_new[ok]
         zc, xc, yc = zc[ok], xc[:, ok], yc[ok]
@@ -661,6 +661,18 @@ def _read_map(work, h, th, inner):
     return M.reshape(5 * m, 5 * m, k)
 
 
+def _row_max(v, n):
+    """The largest of each member's n entries of the flat (k n) v."""
+    if n == 0:
+        return np.zeros(v.size)
+    if n > 8:
+        return v.reshape(-1, n).max(axis=1)
+    out = v[0::n].copy()
+    for j in range(1, n):
+        np.maximum(out, v[j::n], out=out)
+    return out
+
+
 def _dopri(Ax, x, h, BW, K0):
     """The Dormand-Prince stages of x' = A x + BW[i] at the nodes (flat
     vectors; `Ax` applies A, h the step per entry, K0 the first stage):
@@ -701,9 +713,33 @@ _CK, _CX, _C_PIECE = _read_polynomials()
 _C_MOVE = np.concatenate([_CK, _CX[None]]).transpose(0, 2, 1).reshape(
     8 * _JP, 5)
 
+class _Blocks:
+    """The block-diagonal matrix of the blocks M (k, r, c) for few
+    members: `@` a flat vector (k c) or (k c, q) as one batched product
+    (cheaper than a sparse product's overhead for small k)."""
+
+    def __init__(self, M):
+        self.M = M
+        self.shape = (M.shape[0] * M.shape[1], M.shape[0] * M.shape[2])
+
+    def __matmul__(self, v):
+        k, r, c = self.M.shape
+        if v.ndim == 1:
+            return (self.M @ v.reshape(k, c, 1)).reshape(-1)
+        return (self.M @ v.reshape(k, c, -1)).reshape(k * r, -1)
+
+
+#: working sets of fewer members multiply by `_Blocks`, others by sparse
+#: block-diagonal matrices
+SPARSE_FROM = 64
+
+
 def _block_diagonal(M):
-    """The block-diagonal CSR matrix of the blocks M (k, r, c)."""
+    """The block-diagonal matrix of the blocks M (k, r, c): CSR, or
+    `_Blocks` below `SPARSE_FROM` blocks."""
     k, r, c = M.shape
+    if k < SPARSE_FROM:
+        return _Blocks(M)
     cols = np.arange(k)[:, None, None] * c + np.arange(c)[None, None, :]
     cols = np.broadcast_to(cols, (k, r, c))
     return sp.csr_matrix((M.reshape(-1), cols.reshape(-1),
@@ -723,7 +759,9 @@ class _Working:
         self.A = _block_diagonal(own.A[rows])
         self.Bw = _block_diagonal(own.Bw[rows])
         self.Cz = _block_diagonal(own.Cz[rows])
-        self.Cy = _block_diagonal(own.Cy[rows])
+        # the channel entries then the outputs
+        self.Czy = _block_diagonal(np.concatenate([own.Cz[rows],
+                                                   own.Cy[rows]], axis=1))
         self.dzu = own.dzu[rows]
         self.kry, self.markov = own.kry[..., rows], own.markov[..., rows]
         self.bu = own.bu[rows].reshape(-1)
