@@ -505,3 +505,33 @@ def test_rounds_stop_as_the_single_runs_loop():
         np.testing.assert_allclose(change[s], ch, rtol=1e-6)
         np.testing.assert_allclose(dW[s], W - W0[s], rtol=1e-9, atol=1e-15)
     assert failed.tolist() == [False, True, True, True, True, False, False]
+
+
+@pytest.mark.parametrize("steps", ["own", "shared"])
+def test_member_responses_as_the_constructor_makes_them(steps):
+    # the members' responses after the first are copies made with their
+    # own data: attribute by attribute what TimeResponseData makes
+    ens = wc.ensemble(fopdt_pi, random_points(3, seed=4))
+    for R, traces in ((ens.step_response(T60, steps=steps), True),
+                      (ens.simulate(T60, 1.0, steps=steps), False)):
+        for i, r in enumerate(R):
+            s = ens._systems[i]
+            ref = ct.TimeResponseData(
+                r.t, r.y, r.x, r.u, issiso=s.issiso(),
+                output_labels=s.output_labels, state_labels=s.state_labels,
+                input_labels=s.input_labels, sysname=s.name, title=r.title,
+                trace_labels=r.trace_labels if traces else None,
+                trace_types=["step"] if traces else None,
+                multi_trace=traces, plot_inputs=not traces,
+                success=r.success, message=r.message)
+            assert vars(r).keys() == vars(ref).keys()
+            for name, v in vars(ref).items():
+                got = getattr(r, name)
+                if isinstance(v, np.ndarray):
+                    assert np.array_equal(got, v) and got.shape == v.shape
+                else:
+                    assert got == v, name
+            assert f"(member {i})" in r.title and r.sysname == s.name
+        # each member's data and labels are its own
+        assert R[0].y is not R[1].y and R[0].u is not R[1].u
+        assert R[0].output_labels is not R[1].output_labels

@@ -3,6 +3,7 @@ core (see `wavecontrol.ensemble.stacked` for how the members are stacked)."""
 
 from __future__ import annotations
 
+import copy
 import warnings
 from typing import Any, Callable
 
@@ -199,7 +200,8 @@ class Ensemble:
     def _split(self, r, a, b, traces=False):
         """The stacked response r of members a..b-1 as their own."""
         lay = self.stacked(a, b)[1]
-        out = []
+        out: list = []
+        made: dict = {}
         y, x, u = np.asarray(r.outputs), np.asarray(r.states), \
             np.asarray(r.inputs)
         if not traces:
@@ -214,22 +216,47 @@ class Ensemble:
                 ui = u
             out.append(self._member_response(
                 a + i, r.t, yi, xi, ui, f"{r.title} (member {a + i})",
-                r.trace_labels if traces else None, r.success, r.message))
+                r.trace_labels if traces else None, r.success, r.message,
+                made))
         return out
 
     def _member_response(self, i, t, y, x, u, title, trace_labels, success,
-                         message):
+                         message, made=None):
         """Member i's TimeResponseData (traces when `trace_labels`: step
-        traces, one per input)."""
+        traces, one per input).  `made`: a dict of responses already made
+        in this call, by the shapes of their data: a member with data of
+        the same shapes gets a copy of that one with its own data, labels
+        and messages (what the constructor would make, without its
+        checks)."""
         s = self._systems[i]
         traces = trace_labels is not None
-        return ct.TimeResponseData(
+        key = (traces, s.issiso(), np.shape(t), np.shape(y), np.shape(x),
+               np.shape(u))
+        done = None if made is None else made.get(key)
+        if done is not None and len(s.state_labels) == done.nstates:
+            r = copy.copy(done)
+            r.t = np.atleast_1d(t)
+            r.y, r.u = np.array(y), np.array(u)
+            r.x = None if x is None else np.array(x)
+            r.y, r.u = r.y.reshape(done.y.shape), r.u.reshape(done.u.shape)
+            r.state_labels = list(s.state_labels)
+            for name in ("output_labels", "input_labels", "trace_labels",
+                         "trace_types"):
+                v = getattr(done, name)
+                setattr(r, name, None if v is None else list(v))
+            r.sysname, r.title = s.name, title
+            r.success, r.message = success, message
+            return r
+        r = ct.TimeResponseData(
             t, y, x, u, issiso=s.issiso(), output_labels=s.output_labels,
             state_labels=s.state_labels, input_labels=s.input_labels,
             sysname=s.name, title=title, trace_labels=trace_labels,
             trace_types=["step"] * len(trace_labels) if traces else None,
             multi_trace=traces, plot_inputs=not traces and s.ninputs > 0,
             success=success, message=message)
+        if made is not None:
+            made[key] = r
+        return r
 
     # -- own steps -----------------------------------------------------------
     def _own_reason(self, T, inputs, options) -> str:
@@ -254,14 +281,15 @@ class Ensemble:
         X, Y, success, messages = run_own(self._systems, self._data,
                                           inputs, x0, xh, T, options)
         u = np.repeat(_constant(inputs, s0.ninputs)[:, None], T.size, 1)
-        out = []
+        out: list = []
+        made: dict = {}
         for i in range(len(self)):
             ok = bool(success[i])
             k = T.size if ok else _reached(X[i], Y[i])
             out.append(self._member_response(
                 i, T[:k], Y[i, :, :k], X[i, :, :k], u[:, :k],
                 f"Delayed response of {self._systems[i].name} (member {i})",
-                None, ok, messages[i]))
+                None, ok, messages[i], made))
         return _stepped(EnsembleResponseList(out, self.points), "own", "")
 
     def _step_own(self, T, x0, options):
@@ -285,12 +313,14 @@ class Ensemble:
         for j in range(nu):
             uout[j, j] = 1.0
         labels = [f"From {lab}" for lab in s0.input_labels]
-        out = []
+        out: list = []
+        made: dict = {}
         for i in range(len(self)):
             out.append(self._member_response(
                 i, T, Y[i], X[i], uout,
                 f"Step response for {self._systems[i].name} (member {i})",
-                labels, bool(success[i]), "; ".join(r[3][i] for r in runs)))
+                labels, bool(success[i]), "; ".join(r[3][i] for r in runs),
+                made))
         stopped = int(np.sum(~success))
         if stopped:
             warnings.warn(f"Ensemble.step_response: {stopped} members' "
