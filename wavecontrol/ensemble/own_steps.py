@@ -602,14 +602,17 @@ def _rounds(M, E, W0, inside, change, failed, atol, rtol):
     Rounds are taken in blocks (all members at once) until every member
     has stopped.  Returns the change of the reads kept, W_r - W0."""
     k = E.shape[1]
-    D = [np.zeros_like(E)]
+    D = np.empty((ITERATION_MAX + 1,) + E.shape)
+    D[0] = 0.0
     c = np.empty((0, k))
     stop = np.zeros(k, dtype=bool)
-    while not np.all(stop | ~inside) and len(D) <= ITERATION_MAX:
-        r0 = len(D) - 1
-        for _ in range(min(_BLOCK, ITERATION_MAX - r0)):
-            D.append(E + np.einsum("ijs,js->is", M, D[-1]))
-        Dn = np.asarray(D[r0:])
+    R = 0
+    while not np.all(stop | ~inside) and R < ITERATION_MAX:
+        r0, R = R, min(R + _BLOCK, ITERATION_MAX)
+        for r in range(r0, R):
+            np.einsum("ijs,js->is", M, D[r], out=D[r + 1])
+            D[r + 1] += E
+        Dn = D[r0:R + 1]
         num = np.abs(Dn[1:] - Dn[:-1])
         num /= atol + rtol * np.abs(W0 + Dn[1:])
         cb = num.max(axis=1)                            # (block, k)
@@ -617,7 +620,6 @@ def _rounds(M, E, W0, inside, change, failed, atol, rtol):
         c = np.concatenate([c, cb])
         stop = np.any(c <= ITERATION_TOL, axis=0) | np.any(
             _worse(c), axis=0)
-    R = c.shape[0]
     conv = c <= ITERATION_TOL
     worse = _worse(c)
     halt = conv | worse
@@ -630,7 +632,7 @@ def _rounds(M, E, W0, inside, change, failed, atol, rtol):
     failed |= inside & bad
     # kept: W_first, or W_R after the last round without stopping
     keep = np.where(halt[first, cols], first, R)
-    return np.where(inside, np.asarray(D)[keep, :, cols].T, 0.0)
+    return np.where(inside, D[keep, :, cols].T, 0.0)
 
 
 def _worse(c):
