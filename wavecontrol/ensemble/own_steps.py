@@ -292,22 +292,25 @@ class OwnSteps:
         pick the side at a piece boundary), walking on from the pieces
         `start` (k, 1, m) (a member's reads only move forward with its
         time): (values, pieces)."""
-        p = np.broadcast_to(start, q.shape)
+        p = start.repeat(q.shape[1], axis=1)
         pt1, nxt = self.pt1, self.nxt
         while True:
-            pn = nxt[p]
-            fwd = (pt1[p] <= qi) & (pn >= 0)
+            pn = nxt.take(p)
+            fwd = (pt1.take(p) <= qi) & (pn >= 0)
             if not fwd.any():
                 break
             p = np.where(fwd, pn, p)
-        a = self.pt0[p]
-        th = (q - a) / (pt1[p] - a)
-        c = self.zc[p, np.arange(self.m)]             # (k, r, m, 5)
-        v = c[..., 4] * th
+        a = self.pt0.take(p)
+        th = ((q - a) / (pt1.take(p) - a)).reshape(-1)
+        # (the pieces' rows taken flat: cheaper than a broadcast index)
+        c = self.zc.reshape(-1, 5).take((p * self.m + np.arange(
+            self.m)).reshape(-1), axis=0)               # (k r m, 5)
+        v = c[:, 4] * th
         for i in (3, 2, 1):
-            v += c[..., i]
+            v += c[:, i]
             v *= th
-        return v + c[..., 0], p
+        v += c[:, 0]
+        return v.reshape(q.shape), p
 
     # -- the run -----------------------------------------------------------
     def run(self) -> "OwnSteps":
