@@ -18,9 +18,20 @@ step-size controller (`wavecontrol.sim.control`), the same breakpoints
 the same rule, and a step longer than its smallest delay reads the values
 inside itself, iterated as the single run does.  So each member takes its
 single run's steps (up to rounding, which the step-size control may let
-drift by about 1e-6 relative over a run).  Its delay lines are the quartic pieces z = Cz x + Dzu u of its states'
-continuous extension, as the single run's (the quartic through z at five
-nodes of that extension is the same polynomial for a linear z).
+drift by about 1e-6 relative over a run).  Its delay lines are the quartic
+pieces z = Cz x + Dzu u of its states' continuous extension, as the single
+run's (the quartic through z at five nodes of that extension is the same
+polynomial for a linear z).
+
+The iteration inside a step uses that the stages are affine in the reads:
+the map of a step's reads to its own piece read again is built once per
+step from the member's Markov parameters Cz A^j Bw and the stage
+recursion run on polynomial coefficients (`_read_polynomials`,
+`_read_map`), and the rounds of all members are taken together in blocks
+(`_rounds`), each member stopping at its single run's round.  The arrays
+of the iteration are member-last (numpy's reductions and products over
+short trailing axes cost more than the arithmetic); the samples of the
+responses are taken in passes over the pieces of several steps.
 
 Scope (`eligible` says why not): continuous-time members with linear
 cores of equal sizes, constant delays, no direct feedthrough from the
