@@ -3,7 +3,6 @@ core (see `wavecontrol.ensemble.stacked` for how the members are stacked)."""
 
 from __future__ import annotations
 
-import copy
 import warnings
 from typing import Any, Callable
 
@@ -234,7 +233,8 @@ class Ensemble:
                np.shape(u))
         done = None if made is None else made.get(key)
         if done is not None and len(s.state_labels) == done.nstates:
-            r = copy.copy(done)
+            r = object.__new__(type(done))
+            r.__dict__.update(done.__dict__)
             r.t = np.atleast_1d(t)
             r.y, r.u = np.array(y), np.array(u)
             r.x = None if x is None else np.array(x)

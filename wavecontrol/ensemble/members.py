@@ -55,9 +55,10 @@ def check_structure(systems) -> None:
               ("input names", lambda s: list(s.input_labels)),
               ("output names", lambda s: list(s.output_labels)),
               ("time base (dt)", lambda s: s.dt))
+    first = [get(s0) for _, get in checks]
     for i, s in enumerate(systems[1:], start=1):
-        for what, get in checks:
-            a, b = get(s0), get(s)
+        for (what, get), a in zip(checks, first):
+            b = get(s)
             if a != b:
                 raise ValueError(
                     f"ensemble: member {i} ('{s.name}') differs from member "
