@@ -8,7 +8,7 @@ import control as ct
 import pytest
 
 import wavecontrol as wc
-from wavecontrol.ensemble import own_steps
+from wavecontrol.ensemble import own_iteration, own_steps
 
 from test_ensemble import fopdt_pi, random_points, sopdt_pi
 
@@ -447,10 +447,10 @@ def test_read_polynomials_are_the_stage_recursion():
 
     def step(W):
         BW = W @ Bw.T
-        return own_steps._dopri(lambda v: A @ v, x, np.full(n, h), BW, K0)
+        return own_iteration._dopri(lambda v: A @ v, x, np.full(n, h), BW, K0)
 
     x1, K1 = step(W)
-    CK, CX, CG = own_steps._read_polynomials()
+    CK, CX, CG = own_iteration._read_polynomials()
     hA = [np.linalg.matrix_power(h * A, j) @ Bw for j in range(6)]
     for l in range(5):
         e = np.zeros((6, m))
@@ -484,7 +484,7 @@ def test_rounds_stop_as_the_single_runs_loop():
     W0 = rng.standard_normal((k, nb))
     inside = np.array([True] * 6 + [False])
     change, failed = np.zeros(k), np.zeros(k, dtype=bool)
-    dW = own_steps._rounds(M.transpose(1, 2, 0), E.T, W0.T, inside,
+    dW = own_iteration._rounds(M.transpose(1, 2, 0), E.T, W0.T, inside,
                            change, failed, atol, rtol).T
     for s in range(k):
         if not inside[s]:
