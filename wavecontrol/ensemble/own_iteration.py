@@ -41,7 +41,7 @@ def _rounds(M, E, W0, inside, change, failed, atol, rtol):
     c = np.empty((0, k))
     stop = np.zeros(k, dtype=bool)
     R = 0
-    while not np.all(stop | ~inside) and R < ITERATION_MAX:
+    while not (stop | ~inside).all() and R < ITERATION_MAX:
         r0, R = R, min(R + _BLOCK, ITERATION_MAX)
         for r in range(r0, R):
             np.einsum("ijs,js->is", M, D[r], out=D[r + 1])
@@ -52,13 +52,12 @@ def _rounds(M, E, W0, inside, change, failed, atol, rtol):
         cb = num.max(axis=1)                            # (block, k)
         cb[np.isnan(cb)] = np.inf
         c = np.concatenate([c, cb])
-        stop = np.any(c <= ITERATION_TOL, axis=0) | np.any(
-            _worse(c), axis=0)
+        stop = (c <= ITERATION_TOL).any(axis=0) | _worse(c).any(axis=0)
     conv = c <= ITERATION_TOL
     worse = _worse(c)
     halt = conv | worse
     # the round each member stops at (the last when it never does)
-    first = np.where(halt.any(axis=0), np.argmax(halt, axis=0), R - 1)
+    first = np.where(halt.any(axis=0), halt.argmax(axis=0), R - 1)
     cols = np.arange(k)
     ch = c[first, cols]
     bad = worse[first, cols] | ~halt[first, cols]
@@ -77,6 +76,15 @@ def _worse(c):
     return w
 
 
+def powers(h, first):
+    """h^first .. h^(first + 5) (6, k), by products (pow is slower)."""
+    H = np.empty((_JP,) + h.shape)
+    H[0] = 1.0 if first == 0 else h ** first
+    for j in range(1, _JP):
+        np.multiply(H[j - 1], h, out=H[j])
+    return H
+
+
 def _read_map(work, h, th, inner):
     """The derivatives, by the reads at nodes 2..6 (5 m of them,
     node-major), of the reads of the step's own piece at the inner nodes
@@ -84,7 +92,7 @@ def _read_map(work, h, th, inner):
     m, k)): (5 m, 5 m, k), the rows of the nodes outside the step zero.
     From the Markov parameters Cz A^j Bw (`_C_PIECE`)."""
     _, m, k = th.shape
-    mk = work.markov * (h ** np.arange(1, _JP + 1)[:, None])[:, None, :]
+    mk = work.markov * powers(h, 1)[:, None, :]
     # the piece's coefficients of theta^(p+1): (p, l, c, c', member)
     Z = (_C_PIECE.reshape(20, _JP) @ mk.reshape(_JP, -1)).reshape(
         4, 5, m, m, k).transpose(0, 2, 1, 3, 4)       # (p, c, l, c', k)

@@ -49,7 +49,8 @@ from ..sim.breakpoints import LAND_WITHIN, REACHED, propagate_breakpoints
 from ..sim.control import (FAC_MAX, FAC_MIN, INSIDE_FROM, SHRINK_FAILED,
                            SHRINK_NOT_FINITE, initial_steps)
 from ..sim.dopri import DormandPrince54 as _DP
-from .own_iteration import _C_MOVE, _JP, _dopri, _read_map, _rounds, _row_max
+from .own_iteration import (_C_MOVE, _JP, _dopri, _read_map, _rounds,
+                            _row_max, powers)
 
 __all__: list[str] = []
 
@@ -445,7 +446,7 @@ class OwnSteps:
                      self.atol, self.rtol)
         # the stages and step ends moved by the reads' change
         U = (_C_MOVE @ dW.reshape(5, -1)).reshape(8, _JP, m, k)
-        U *= (ha ** np.arange(_JP)[:, None])[None, :, None, :]
+        U *= powers(ha, 0)[None, :, None, :]
         U[7] *= ha
         d = np.einsum("ijcs,jcns->ins", U, work.kry)        # (8, n, k)
         K += d[:7].transpose(0, 2, 1).reshape(7, -1)
@@ -490,8 +491,9 @@ class OwnSteps:
         if not finite[live].all() or failed[live].any():
             stuck = live & (~finite | failed) & (
                 self.h[a] <= 1e-12 * np.maximum(1.0, np.abs(ta)))
-            self._fail(a[stuck], "solution is not finite at t = {t:.6g}: "
-                       "it blew up")
+            if stuck.any():
+                self._fail(a[stuck], "solution is not finite at t = "
+                           "{t:.6g}: it blew up")
         if ok.any():
             self._accept(work, ok, ta, ha, np.where(lands, nxt, ta + ha),
                          x_new, K, lands)
