@@ -8,7 +8,7 @@ import control as ct
 import pytest
 
 import wavecontrol as wc
-from wavecontrol.ensemble import own_steps
+from wavecontrol.ensemble import own_iteration, own_steps
 
 from test_ensemble import fopdt_pi, random_points, sopdt_pi
 
@@ -240,15 +240,21 @@ def test_each_member_takes_its_single_runs_steps_and_breakpoints(
 
 def test_shared_breakpoint_propagation_equals_each_members_own():
     from wavecontrol.sim.breakpoints import propagate_breakpoints
+    # one distinct delay (propagated all at once) and several: tiny
+    # delays whose sums merge, a delay just past the span and one within
+    # its rounding, levels cut by the span and by max_count
     tau = np.array([[0.3, 0.3], [1.7, 1.7], [0.25, 0.6], [7.0, 7.0],
-                    [30.0, 30.0], [0.2, 0.9]])
-    for max_count in (500, 3):
-        got = own_steps._member_breakpoints(1.0, 11.0, tau, max_count)
-        for k, b in enumerate(got):
-            ref = propagate_breakpoints(1.0, 11.0, tau[k], neutral=False,
-                                        max_level=5, max_count=max_count)
-            assert b.size == ref.size
-            np.testing.assert_allclose(b, ref, rtol=0, atol=1e-13)
+                    [30.0, 30.0], [0.2, 0.9], [1e-12, 1e-12],
+                    [4e-12, 4e-12], [10.0, 10.0], [10.0 + 5e-14] * 2,
+                    [10.0 + 1e-9] * 2, [3.3, 3.3], [0.1, 0.1]])
+    for t0, t_end in ((1.0, 11.0), (0.0, 60.0), (-2.0, -1.5)):
+        for max_count in (500, 3, 1, 0):
+            got = own_steps._member_breakpoints(t0, t_end, tau, max_count)
+            for k, b in enumerate(got):
+                ref = propagate_breakpoints(t0, t_end, tau[k],
+                                            neutral=False, max_level=5,
+                                            max_count=max_count)
+                np.testing.assert_array_equal(b, ref)
 
 
 def test_mimo_step_traces_agree_with_single_step_responses():
@@ -426,3 +432,106 @@ def test_the_pool_keeps_only_the_pieces_reads_can_reach(monkeypatch):
     for m, y in zip(members, kept.Y):
         single = wc.simulate(m, T, 1.0)
         assert np.max(np.abs(y - single.y)) < 1e-9 * np.max(np.abs(y)) + 1e-9
+
+
+def test_read_polynomials_are_the_stage_recursion():
+    # the stages, step end and piece of one Dormand-Prince step of
+    # x' = A x + Bw w(node) (own_steps._dopri) move with a change of the
+    # reads at node l as the polynomials in h A say
+    from wavecontrol.sim.dopri import DormandPrince54 as DP
+    rng = np.random.default_rng(3)
+    n, m, h = 3, 2, 0.37
+    A, Bw = rng.standard_normal((n, n)), rng.standard_normal((n, m))
+    x, K0 = rng.standard_normal(n), rng.standard_normal(n)
+    W = rng.standard_normal((6, m))
+
+    def step(W):
+        BW = W @ Bw.T
+        return own_iteration._dopri(lambda v: A @ v, x, np.full(n, h), BW, K0)
+
+    x1, K1 = step(W)
+    CK, CX, CG = own_iteration._read_polynomials()
+    hA = [np.linalg.matrix_power(h * A, j) @ Bw for j in range(6)]
+    for l in range(5):
+        e = np.zeros((6, m))
+        e[l + 1] = rng.standard_normal(m)
+        x2, K2 = step(W + e)
+        dK = [sum(CK[i, l, j] * hA[j] for j in range(6)) @ e[l + 1]
+              for i in range(7)]
+        np.testing.assert_allclose(K2 - K1, dK, atol=1e-12)
+        np.testing.assert_allclose(x2 - x1, h * sum(
+            CX[l, j] * hA[j] for j in range(6)) @ e[l + 1], atol=1e-12)
+        # the piece's coefficients of theta^1..4 (h K^T P)
+        dG = h * DP.P.T @ (K2 - K1)
+        np.testing.assert_allclose(dG, [h * sum(
+            CG[p, l, j] * hA[j] for j in range(6)) @ e[l + 1]
+            for p in range(4)], atol=1e-12)
+
+
+def test_rounds_stop_as_the_single_runs_loop():
+    # the rounds of all members at once stop, fail and keep the reads as
+    # the single run's loop (DormandPrince54.attempt) does member by
+    # member: contracting, slowly contracting (12 rounds), growing,
+    # oscillating, not finite, not inside
+    from wavecontrol.sim.method import ITERATION_MAX, ITERATION_TOL
+    rng = np.random.default_rng(5)
+    k, nb, atol, rtol = 7, 5, 1e-9, 1e-6
+    scale = [0.3, 0.97, 1.5, -1.0, 0.5, 0.2, 0.5]
+    M = np.array([s * np.eye(nb) + 1e-3 * rng.standard_normal((nb, nb))
+                  for s in scale])
+    E = 1e-3 * rng.standard_normal((k, nb))
+    E[4, 2] = np.nan
+    W0 = rng.standard_normal((k, nb))
+    inside = np.array([True] * 6 + [False])
+    change, failed = np.zeros(k), np.zeros(k, dtype=bool)
+    dW = own_iteration._rounds(M.transpose(1, 2, 0), E.T, W0.T, inside,
+                           change, failed, atol, rtol).T
+    for s in range(k):
+        if not inside[s]:
+            assert change[s] == 0 and not failed[s] and not dW[s].any()
+            continue
+        W, previous, bad = W0[s], np.inf, True
+        for rnd in range(ITERATION_MAX):
+            Wn = W0[s] + E[s] + M[s] @ (W - W0[s])
+            ch = np.max(np.abs(Wn - W) / (atol + rtol * np.abs(Wn)))
+            ch = np.inf if np.isnan(ch) else ch
+            if ch <= ITERATION_TOL:
+                bad = False
+                break
+            if ch >= previous and rnd >= 2:
+                break
+            previous, W = ch, Wn
+        assert failed[s] == bad
+        np.testing.assert_allclose(change[s], ch, rtol=1e-6)
+        np.testing.assert_allclose(dW[s], W - W0[s], rtol=1e-9, atol=1e-15)
+    assert failed.tolist() == [False, True, True, True, True, False, False]
+
+
+@pytest.mark.parametrize("steps", ["own", "shared"])
+def test_member_responses_as_the_constructor_makes_them(steps):
+    # the members' responses after the first are copies made with their
+    # own data: attribute by attribute what TimeResponseData makes
+    ens = wc.ensemble(fopdt_pi, random_points(3, seed=4))
+    for R, traces in ((ens.step_response(T60, steps=steps), True),
+                      (ens.simulate(T60, 1.0, steps=steps), False)):
+        for i, r in enumerate(R):
+            s = ens._systems[i]
+            ref = ct.TimeResponseData(
+                r.t, r.y, r.x, r.u, issiso=s.issiso(),
+                output_labels=s.output_labels, state_labels=s.state_labels,
+                input_labels=s.input_labels, sysname=s.name, title=r.title,
+                trace_labels=r.trace_labels if traces else None,
+                trace_types=["step"] if traces else None,
+                multi_trace=traces, plot_inputs=not traces,
+                success=r.success, message=r.message)
+            assert vars(r).keys() == vars(ref).keys()
+            for name, v in vars(ref).items():
+                got = getattr(r, name)
+                if isinstance(v, np.ndarray):
+                    assert np.array_equal(got, v) and got.shape == v.shape
+                else:
+                    assert got == v, name
+            assert f"(member {i})" in r.title and r.sysname == s.name
+        # each member's data and labels are its own
+        assert R[0].y is not R[1].y and R[0].u is not R[1].u
+        assert R[0].output_labels is not R[1].output_labels

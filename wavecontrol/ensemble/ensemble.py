@@ -199,7 +199,8 @@ class Ensemble:
     def _split(self, r, a, b, traces=False):
         """The stacked response r of members a..b-1 as their own."""
         lay = self.stacked(a, b)[1]
-        out = []
+        out: list = []
+        made: dict = {}
         y, x, u = np.asarray(r.outputs), np.asarray(r.states), \
             np.asarray(r.inputs)
         if not traces:
@@ -214,22 +215,48 @@ class Ensemble:
                 ui = u
             out.append(self._member_response(
                 a + i, r.t, yi, xi, ui, f"{r.title} (member {a + i})",
-                r.trace_labels if traces else None, r.success, r.message))
+                r.trace_labels if traces else None, r.success, r.message,
+                made))
         return out
 
     def _member_response(self, i, t, y, x, u, title, trace_labels, success,
-                         message):
+                         message, made=None):
         """Member i's TimeResponseData (traces when `trace_labels`: step
-        traces, one per input)."""
+        traces, one per input).  `made`: a dict of responses already made
+        in this call, by the shapes of their data: a member with data of
+        the same shapes gets a copy of that one with its own data, labels
+        and messages (what the constructor would make, without its
+        checks)."""
         s = self._systems[i]
         traces = trace_labels is not None
-        return ct.TimeResponseData(
+        key = (traces, s.issiso(), np.shape(t), np.shape(y), np.shape(x),
+               np.shape(u))
+        done = None if made is None else made.get(key)
+        if done is not None and len(s.state_labels) == done.nstates:
+            r = object.__new__(type(done))
+            r.__dict__.update(done.__dict__)
+            r.t = np.atleast_1d(t)
+            r.y, r.u = np.array(y), np.array(u)
+            r.x = None if x is None else np.array(x)
+            r.y, r.u = r.y.reshape(done.y.shape), r.u.reshape(done.u.shape)
+            r.state_labels = list(s.state_labels)
+            for name in ("output_labels", "input_labels", "trace_labels",
+                         "trace_types"):
+                v = getattr(done, name)
+                setattr(r, name, None if v is None else list(v))
+            r.sysname, r.title = s.name, title
+            r.success, r.message = success, message
+            return r
+        r = ct.TimeResponseData(
             t, y, x, u, issiso=s.issiso(), output_labels=s.output_labels,
             state_labels=s.state_labels, input_labels=s.input_labels,
             sysname=s.name, title=title, trace_labels=trace_labels,
             trace_types=["step"] * len(trace_labels) if traces else None,
             multi_trace=traces, plot_inputs=not traces and s.ninputs > 0,
             success=success, message=message)
+        if made is not None:
+            made[key] = r
+        return r
 
     # -- own steps -----------------------------------------------------------
     def _own_reason(self, T, inputs, options) -> str:
@@ -251,16 +278,18 @@ class Ensemble:
         """simulate on the members' own steps (`own_steps`)."""
         s0 = self._systems[0]
         x0, xh = self._own_states(T, initial_state, history)
-        runs = run_own(self._systems, self._data, inputs, x0, xh, T,
-                       options)
+        X, Y, success, messages = run_own(self._systems, self._data,
+                                          inputs, x0, xh, T, options)
         u = np.repeat(_constant(inputs, s0.ninputs)[:, None], T.size, 1)
-        out = []
-        for i, (X, Y, ok, msg) in enumerate(runs):
-            k = T.size if ok else _reached(X, Y)
+        out: list = []
+        made: dict = {}
+        for i in range(len(self)):
+            ok = bool(success[i])
+            k = T.size if ok else _reached(X[i], Y[i])
             out.append(self._member_response(
-                i, T[:k], Y[:, :k], X[:, :k], u[:, :k],
+                i, T[:k], Y[i, :, :k], X[i, :, :k], u[:, :k],
                 f"Delayed response of {self._systems[i].name} (member {i})",
-                None, ok, msg))
+                None, ok, messages[i], made))
         return _stepped(EnsembleResponseList(out, self.points), "own", "")
 
     def _step_own(self, T, x0, options):
@@ -269,26 +298,30 @@ class Ensemble:
         nu = s0.ninputs
         hist = options.pop("history", None)
         x0s, xh = self._own_states(T, x0, hist)
-        traces = []
+        # per input: (X, Y, success, messages) of all members
+        runs = []
         for j in range(nu):
             e = np.zeros(nu)
             e[j] = 1.0
-            traces.append(run_own(self._systems, self._data, e, x0s, xh, T,
-                                  options))
+            runs.append(run_own(self._systems, self._data, e, x0s, xh, T,
+                                options))
+        # (members, states or outputs, inputs, times)
+        X, Y = (np.stack([r[i] for r in runs], axis=2) if nu > 1 else
+                runs[0][i][:, :, None] for i in (0, 1))
+        success = np.all([r[2] for r in runs], axis=0)
         uout = np.zeros((nu, nu, T.size))
         for j in range(nu):
             uout[j, j] = 1.0
         labels = [f"From {lab}" for lab in s0.input_labels]
-        out, stopped = [], 0
+        out: list = []
+        made: dict = {}
         for i in range(len(self)):
-            runs = [tr[i] for tr in traces]
-            ok = all(r[2] for r in runs)
-            stopped += not ok
             out.append(self._member_response(
-                i, T, np.stack([r[1] for r in runs], axis=1),
-                np.stack([r[0] for r in runs], axis=1), uout,
+                i, T, Y[i], X[i], uout,
                 f"Step response for {self._systems[i].name} (member {i})",
-                labels, ok, "; ".join(r[3] for r in runs)))
+                labels, bool(success[i]), "; ".join(r[3][i] for r in runs),
+                made))
+        stopped = int(np.sum(~success))
         if stopped:
             warnings.warn(f"Ensemble.step_response: {stopped} members' "
                           "integrations stopped early (their `message`s say "

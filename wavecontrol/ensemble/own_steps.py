@@ -18,9 +18,20 @@ step-size controller (`wavecontrol.sim.control`), the same breakpoints
 the same rule, and a step longer than its smallest delay reads the values
 inside itself, iterated as the single run does.  So each member takes its
 single run's steps (up to rounding, which the step-size control may let
-drift by about 1e-6 relative over a run).  Its delay lines are the quartic pieces z = Cz x + Dzu u of its states'
-continuous extension, as the single run's (the quartic through z at five
-nodes of that extension is the same polynomial for a linear z).
+drift by about 1e-6 relative over a run).  Its delay lines are the quartic
+pieces z = Cz x + Dzu u of its states' continuous extension, as the single
+run's (the quartic through z at five nodes of that extension is the same
+polynomial for a linear z).
+
+The iteration inside a step uses that the stages are affine in the reads:
+the map of a step's reads to its own piece read again is built once per
+step from the member's Markov parameters Cz A^j Bw and the stage
+recursion run on polynomial coefficients (`_read_polynomials`,
+`_read_map`), and the rounds of all members are taken together in blocks
+(`_rounds`), each member stopping at its single run's round.  The arrays
+of the iteration are member-last (numpy's reductions and products over
+short trailing axes cost more than the arithmetic); the samples of the
+responses are taken in passes over the pieces of several steps.
 
 Scope (`eligible` says why not): continuous-time members with linear
 cores of equal sizes, constant delays, no direct feedthrough from the
@@ -36,9 +47,10 @@ import scipy.sparse as sp
 from ..core.arrays import real_array
 from ..sim.breakpoints import LAND_WITHIN, REACHED, propagate_breakpoints
 from ..sim.control import (FAC_MAX, FAC_MIN, INSIDE_FROM, SHRINK_FAILED,
-                           SHRINK_NOT_FINITE, initial_step)
+                           SHRINK_NOT_FINITE, initial_steps)
 from ..sim.dopri import DormandPrince54 as _DP
-from ..sim.method import ITERATION_MAX, ITERATION_TOL
+from .own_iteration import (_C_MOVE, _JP, _dopri, _read_map, _rounds,
+                            _row_max, powers)
 
 __all__: list[str] = []
 
@@ -64,6 +76,9 @@ _OVER_DELAY = 1e-9
 #: the index times of the reads at the nodes: moved by this times the step
 #: to pick the side of a piece boundary (the single run's convention)
 _SIDE = (0.5 - _NODES) * 1e-9
+#: the deferred samples are taken when this many pieces wait (in one
+#: pass: a pass over more than fit in the caches is slower)
+SAMPLE_EVERY = 4096
 #: steps this short (relative to the time) are an underflow
 _FLOOR = 10 * np.finfo(float).eps
 
@@ -167,6 +182,15 @@ class OwnSteps:
         self.tau = np.array([s.delays for s in systems], dtype=float)
         self.tau_min = self.tau.min(axis=1)
         self.N, self.n, self.m = A.shape[0], A.shape[1], self.tau.shape[1]
+        # A^j Bw (j < 6: the iteration's map, `_read_map`) and the Markov
+        # parameters Cz A^j Bw, member-last
+        kry = [self.Bw]
+        for _ in range(1, _JP):
+            kry.append(A @ kry[-1])
+        kry = np.stack(kry, axis=1)                     # (N, 6, n, m)
+        self.markov = np.ascontiguousarray((self.Cz[:, None] @ kry).reshape(
+            self.N, _JP, -1).transpose(1, 2, 0))        # (6, m m, N)
+        self.kry = np.ascontiguousarray(kry.transpose(1, 3, 2, 0))
         self.T = np.asarray(timepts, dtype=float)
         self.t0, self.t_end = float(self.T[0]), float(self.T[-1])
         self.rtol, self.atol = float(rtol), float(atol)
@@ -176,10 +200,11 @@ class OwnSteps:
         xh = np.array(xh, dtype=float).reshape(self.N, self.n)
         self._history(xh)
         self.bps = self._breakpoints(int(max_breakpoints))
-        # (the responses, time-major per member while filled)
-        self._X = np.full((self.N * self.T.size, self.n), np.nan)
-        self._Y = np.full((self.N * self.T.size, ny), np.nan)
+        # (the responses: states then outputs, time-major per member
+        # while filled)
+        self._XY = np.full((self.N * self.T.size, self.n + ny), np.nan)
         self._pieces: list = []
+        self._pending = 0
 
     # -- the breakpoints and the delay lines -------------------------------
     def _breakpoints(self, max_count):
@@ -264,11 +289,12 @@ class OwnSteps:
     def _flush(self):
         """Take the deferred samples of the accepted steps."""
         if self._pieces:
-            rows, ta, ha, t_new, xc = zip(*self._pieces)
+            rows, ta, ha, t_new, cf = zip(*self._pieces)
             self._pieces = []
+            self._pending = 0
             self._sample(np.concatenate(rows), np.concatenate(ta),
                          np.concatenate(ha), np.concatenate(t_new),
-                         np.concatenate(xc, axis=1))
+                         np.concatenate(cf, axis=1))
 
     def read(self, start, q, qi):
         """The delay lines at times q (k, r, m) (channel j in column j),
@@ -276,22 +302,25 @@ class OwnSteps:
         pick the side at a piece boundary), walking on from the pieces
         `start` (k, 1, m) (a member's reads only move forward with its
         time): (values, pieces)."""
-        p = np.broadcast_to(start, q.shape)
+        p = start.repeat(q.shape[1], axis=1)
         pt1, nxt = self.pt1, self.nxt
         while True:
-            pn = nxt[p]
-            fwd = (pt1[p] <= qi) & (pn >= 0)
+            pn = nxt.take(p)
+            fwd = (pt1.take(p) <= qi) & (pn >= 0)
             if not fwd.any():
                 break
             p = np.where(fwd, pn, p)
-        a = self.pt0[p]
-        th = (q - a) / (pt1[p] - a)
-        c = self.zc[p, np.arange(self.m)]             # (k, r, m, 5)
-        v = c[..., 4] * th
+        a = self.pt0.take(p)
+        th = ((q - a) / (pt1.take(p) - a)).reshape(-1)
+        # (the pieces' rows taken flat: cheaper than a broadcast index)
+        c = self.zc.reshape(-1, 5).take((p * self.m + np.arange(
+            self.m)).reshape(-1), axis=0)               # (k r m, 5)
+        v = c[:, 4] * th
         for i in (3, 2, 1):
-            v += c[..., i]
+            v += c[:, i]
             v *= th
-        return v + c[..., 0], p
+        v += c[:, 0]
+        return v.reshape(q.shape), p
 
     # -- the run -----------------------------------------------------------
     def run(self) -> "OwnSteps":
@@ -322,14 +351,14 @@ class OwnSteps:
             self._iteration(work, live)
         self._flush()
         nT = self.T.size
-        self.X = self._X.reshape(N, nT, self.n).transpose(0, 2, 1)
-        self.Y = self._Y.reshape(N, nT, -1).transpose(0, 2, 1)
+        XY = self._XY.reshape(N, nT, -1).transpose(0, 2, 1)
+        self.X, self.Y = XY[:, :self.n], XY[:, self.n:]
         return self
 
     def _start(self):
         """The outputs at t0 (the delay lines read on their right side)
         and each member's first step, as its single run makes them
-        (`initial_step`, from the first stage)."""
+        (`initial_steps`, from the first stage)."""
         q = (self.t0 - self.tau)[:, None, :]
         w = self.read(self.cur[:, None, :], q, q + 0.5e-9)[0][:, 0]
         k1 = np.einsum("nij,nj->ni", self.A, self.x0) + self.bu + \
@@ -338,13 +367,12 @@ class OwnSteps:
             np.einsum("nij,nj->ni", self.Dyw, w)
         nT = self.T.size
         for i in np.flatnonzero(self.T == self.t0):
-            self._X[i::nT] = self.x0
-            self._Y[i::nT] = y0
+            self._XY[i::nT] = np.concatenate([self.x0, y0], axis=1)
         self.k1 = k1
         self.at_bp = np.zeros(self.N, dtype=bool)
-        self.h = np.array([min(initial_step(
-            self.x0[k], k1[k], self.t0, self.t_end, rtol=self.rtol,
-            atol=self.atol), self.max_step) for k in range(self.N)])
+        self.h = np.minimum(initial_steps(
+            self.x0, k1, self.t0, self.t_end, rtol=self.rtol,
+            atol=self.atol), self.max_step)
 
     def _stages(self, work, ta, xa, ha):
         """One Dormand-Prince step of the working members from (ta, xa)
@@ -372,74 +400,57 @@ class OwnSteps:
                           K0)
         change = np.zeros(k)
         failed = np.zeros(k, dtype=bool)
-        inside = np.flatnonzero(ha > work.tau_min * (1 + 1e-12))
-        if inside.size:
+        inside = ha > work.tau_min * (1 + 1e-12)
+        if inside.any():
             self._iterate(work, inside, ta, xa, ha, q, qi, W, K, x_new,
                           change, failed)
         err = np.abs(_DP.E @ K)
         err *= np.repeat(ha, n)
         err /= self.atol + self.rtol * np.maximum(np.abs(xa), np.abs(x_new))
-        en = err.reshape(k, n).max(axis=1) if n else np.zeros(k)
+        en = _row_max(err, n)
         return x_new, K, en + change, failed
 
-    def _iterate(self, work, sub, ta, xa, ha, q, qi, W, K, x_new, change,
-                 failed):
-        """The iteration of the members `sub` (of the working set) whose
+    def _iterate(self, work, inside, ta, xa, ha, q, qi, W, K, x_new,
+                 change, failed):
+        """The iteration of the working members `inside` (a mask) whose
         steps read inside themselves; K, x_new, change and failed are
-        updated in place for them.  Each round works on the members not
-        yet converged only."""
-        n = self.n
-        rows = work.rows[sub]
-        A, Bw, bu, Cz = (self.A[rows], self.Bw[rows], self.bu[rows],
-                         self.Cz[rows])
-        dzu = self.dzu[rows][:, :, None] * (np.arange(5) == 0)
-        W, hs = W[sub], ha[sub]
-        inner = qi[sub] > ta[sub][:, None, None]
-        th = np.where(inner, (q[sub] - ta[sub][:, None, None])
-                      / hs[:, None, None], 0.0)
-        xs = xa.reshape(-1, n)[sub]
-        cols = (sub[:, None] * n + np.arange(n)).reshape(-1)
-        Ks = K[:, cols].reshape(7, -1, n)             # (7, s, n)
-        xn = x_new[cols].reshape(-1, n)
-        previous = np.full(sub.size, np.inf)
-        todo = np.arange(sub.size)
-        for rnd in range(ITERATION_MAX):
-            # the step's own piece of the delay lines, read again
-            t_ = todo
-            Qh = np.einsum("snk,sp->pnk", Ks[:, t_], _DP.P) * hs[t_, None]
-            xc = np.concatenate([xs[t_][None], Qh])         # (5, r, n)
-            zc = np.einsum("kmn,pkn->kmp", Cz[t_], xc) + dzu[t_]
-            c = zc[:, None]                                 # (r, 1, m, 5)
-            v = c[..., 4] * th[t_]
-            for i in (3, 2, 1):
-                v = (v + c[..., i]) * th[t_]
-            Wn = np.where(inner[t_], v + c[..., 0], W[t_])
-            ch = np.max(np.abs(Wn - W[t_]) / (self.atol + self.rtol * np.abs(
-                Wn)), axis=(1, 2))
-            ch = np.where(np.isnan(ch), np.inf, ch)
-            change[sub[t_]] = ch
-            go = ch > ITERATION_TOL
-            bad = go & (ch >= previous[t_]) & (rnd >= 2)
-            failed[sub[t_[bad]]] = True
-            previous[t_] = ch
-            keep = go & ~bad
-            todo, Wn = t_[keep], Wn[keep]
-            if not todo.size:
-                break
-            W[todo] = Wn
-            BW = np.einsum("krj,kij->rki", Wn, Bw[todo]) + bu[todo][None]
-            At = A[todo]
-            xn_new, K_new = _dopri(
-                lambda v: np.einsum("kij,kj->ki", At, v.reshape(-1, n)
-                                    ).reshape(-1), xs[todo].reshape(-1),
-                np.repeat(hs[todo], n), BW.reshape(_NODES.size, -1),
-                Ks[0, todo].reshape(-1))
-            Ks[:, todo] = K_new.reshape(7, -1, n)
-            xn[todo] = xn_new.reshape(-1, n)
-        else:
-            failed[sub[todo]] = True
-        K[:, cols] = Ks.reshape(7, -1)
-        x_new[cols] = xn.reshape(-1)
+        updated in place for them.
+
+        Round 0 reads the step's own piece (from the stages of the first
+        reads W0); the stages are affine in the reads, so the later
+        rounds are W -> F0 + M (W - W0) with the reads' map M of the step
+        (`_read_map`), one small product per member, and the stages of
+        the last reads are those of W0 moved by their map.  The rounds
+        stop, fail and count as the single run's.  All working members
+        are carried (the others do not move: no rows to gather)."""
+        k, n, m = work.rows.size, self.n, self.m
+        # (member-last from here: (node 2..6, channel, member); stage 1
+        # reads at t - tau: never inside the step)
+        qT = q[:, 1:].transpose(1, 2, 0)
+        inner = (qi[:, 1:].transpose(1, 2, 0) > ta) & inside
+        th = np.where(inner, (qT - ta) / ha, 0.0)          # (5, m, k)
+        hn = np.repeat(ha, n)
+        # round 0: the step's own piece of the delay lines at the nodes
+        xc = np.empty((5, k * n))
+        xc[0] = xa
+        np.multiply(_DP.P.T @ K, hn, out=xc[1:])
+        zc = (work.Cz @ xc.T).reshape(k, m, 5).transpose(2, 1, 0)
+        v = zc[4] * th
+        for i in (3, 2, 1):
+            v = (v + zc[i]) * th
+        v += zc[0] + work.dzu.T
+        W0 = W[:, 1:].transpose(1, 2, 0)
+        E = np.where(inner, v - W0, 0.0).reshape(5 * m, k)
+        M = _read_map(work, ha, th, inner)
+        dW = _rounds(M, E, W0.reshape(5 * m, k), inside, change, failed,
+                     self.atol, self.rtol)
+        # the stages and step ends moved by the reads' change
+        U = (_C_MOVE @ dW.reshape(5, -1)).reshape(8, _JP, m, k)
+        U *= powers(ha, 0)[None, :, None, :]
+        U[7] *= ha
+        d = np.einsum("ijcs,jcns->ins", U, work.kry)        # (8, n, k)
+        K += d[:7].transpose(0, 2, 1).reshape(7, -1)
+        x_new += d[7].T.reshape(-1)
 
     def _iteration(self, work, live):
         """One attempted step of every working member (those `live` still
@@ -480,8 +491,9 @@ class OwnSteps:
         if not finite[live].all() or failed[live].any():
             stuck = live & (~finite | failed) & (
                 self.h[a] <= 1e-12 * np.maximum(1.0, np.abs(ta)))
-            self._fail(a[stuck], "solution is not finite at t = {t:.6g}: "
-                       "it blew up")
+            if stuck.any():
+                self._fail(a[stuck], "solution is not finite at t = "
+                           "{t:.6g}: it blew up")
         if ok.any():
             self._accept(work, ok, ta, ha, np.where(lands, nxt, ta + ha),
                          x_new, K, lands)
@@ -501,10 +513,12 @@ class OwnSteps:
         Qh = _DP.P.T @ K
         Qh *= np.repeat(ha, n)
         xc = np.concatenate([xa[None], Qh]).reshape(5, k, n)
-        zc = (work.Cz @ xc.reshape(5, -1).T).reshape(k, self.m, 5)
+        ny = self.dyu.shape[1]
+        zyc = (work.Czy @ xc.reshape(5, -1).T).reshape(k, self.m + ny, 5)
+        zc, yc = zyc[:, :self.m], zyc[:, self.m:]
         rows = work.rows[ok]
         ta, ha, t_new = ta[ok], ha[ok], t_new[ok]
-        zc, xc = zc[ok], xc[:, ok]
+        zc, xc, yc = zc[ok], xc[:, ok], yc[ok]
         zc[:, :, 0] += self.dzu[rows]
         k = rows.size
         if self.size + k > self.pt0.size:
@@ -517,10 +531,18 @@ class OwnSteps:
         self.owner[new] = rows
         self.nxt[self.tail[rows]] = new
         self.tail[rows] = new
+        # the pieces of the states and outputs (5, k, n + ny)
+        cf = np.empty((5, k, n + ny))
+        cf[:, :, :n] = xc
+        cf[:, :, n:] = yc.transpose(2, 0, 1)
+        cf[0, :, n:] += self.dyu[rows]
         if self._read_outputs:      # the outputs read the delay lines
-            self._sample(rows, ta, ha, t_new, xc)
+            self._sample(rows, ta, ha, t_new, cf)
         else:
-            self._pieces.append((rows, ta, ha, t_new, xc))
+            self._pieces.append((rows, ta, ha, t_new, cf))
+            self._pending += k
+            if self._pending >= SAMPLE_EVERY:
+                self._flush()
         x_new = x_new.reshape(-1, n)[ok]
         self.t[rows], self.x[rows] = t_new, x_new
         # the next first stage: this step's last (FSAL), or at a breakpoint
@@ -554,55 +576,62 @@ class OwnSteps:
                        f"max_steps = {self.max_steps} steps; raise "
                        "max_steps or loosen rtol/atol")
 
-    def _sample(self, rows, ta, ha, t_new, xc):
+    def _sample(self, rows, ta, ha, t_new, cf):
         """The states and outputs at the requested times in (ta, t_new]
-        of accepted steps, from their continuous extension (xc (5, k, n),
-        the coefficients of theta^0..4; outputs at a breakpoint are right
-        limits, as in the single runs)."""
+        of accepted steps, from their continuous extension (cf (5, k,
+        n + ny), the coefficients of theta^0..4 of the states and the
+        outputs; outputs at a breakpoint are right limits, as in the
+        single runs)."""
         T = self.T
         lo = np.searchsorted(T, ta, side="right")
         cnt = np.searchsorted(T, t_new, side="right") - lo
         total = int(cnt.sum())
         if not total:
             return
+        idx = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt - lo, cnt)
+        th = ((T[idx] - np.repeat(ta, cnt)) / np.repeat(ha, cnt))[:, None]
         loc = np.repeat(np.arange(rows.size), cnt)
-        idx = lo[loc] + np.arange(total) - np.repeat(np.cumsum(cnt) - cnt,
-                                                     cnt)
-        th = ((T[idx] - ta[loc]) / ha[loc])[:, None]
-        c = xc[:, loc]                                  # (5, p, n)
-        x = c[4] * th
+        v = np.take(cf[4], loc, axis=0)                 # (p, n + ny)
+        v *= th
         for i in (3, 2, 1):
-            x += c[i]
-            x *= th
-        x += c[0]
+            v += np.take(cf[i], loc, axis=0)
+            v *= th
+        v += np.take(cf[0], loc, axis=0)
         r = rows[loc]
-        y = np.einsum("pij,pj->pi", self.Cy[r], x) + self.dyu[r]
         if self._read_outputs:
             q = (T[idx][:, None] - self.tau[r])[:, None, :]
-            w = self.read(self.cur[r][:, None, :], q,
-                          q + 0.5e-9 * ha[loc][:, None, None])[0]
-            y = y + (self.Dyw[r] @ w[:, 0, :, None])[:, :, 0]
-        flat = r * T.size + idx
-        self._X[flat] = x
-        self._Y[flat] = y
+            w = self.read(self.cur[r][:, None, :], q, q + 0.5e-9 * np.repeat(
+                ha, cnt)[:, None, None])[0]
+            v[:, self.n:] += (self.Dyw[r] @ w[:, 0, :, None])[:, :, 0]
+        self._XY[r * T.size + idx] = v
+
+class _Blocks:
+    """The block-diagonal matrix of the blocks M (k, r, c) for few
+    members: `@` a flat vector (k c) or (k c, q) as one batched product
+    (cheaper than a sparse product's overhead for small k)."""
+
+    def __init__(self, M):
+        self.M = M
+        self.shape = (M.shape[0] * M.shape[1], M.shape[0] * M.shape[2])
+
+    def __matmul__(self, v):
+        k, r, c = self.M.shape
+        if v.ndim == 1:
+            return (self.M @ v.reshape(k, c, 1)).reshape(-1)
+        return (self.M @ v.reshape(k, c, -1)).reshape(k * r, -1)
 
 
-def _dopri(Ax, x, h, BW, K0):
-    """The Dormand-Prince stages of x' = A x + BW[i] at the nodes (flat
-    vectors; `Ax` applies A, h the step per entry, K0 the first stage):
-    (x_new, K (7, len x))."""
-    K = np.empty((7, x.size))
-    K[0] = K0
-    for i in range(1, 6):
-        K[i] = Ax(x + h * (_DP.A[i, :i] @ K[:i])) + BW[i]
-    x_new = x + h * (_DP.B @ K[:6])
-    K[6] = Ax(x_new) + BW[5]
-    return x_new, K
+#: working sets of fewer members multiply by `_Blocks`, others by sparse
+#: block-diagonal matrices
+SPARSE_FROM = 64
 
 
 def _block_diagonal(M):
-    """The block-diagonal CSR matrix of the blocks M (k, r, c)."""
+    """The block-diagonal matrix of the blocks M (k, r, c): CSR, or
+    `_Blocks` below `SPARSE_FROM` blocks."""
     k, r, c = M.shape
+    if k < SPARSE_FROM:
+        return _Blocks(M)
     cols = np.arange(k)[:, None, None] * c + np.arange(c)[None, None, :]
     cols = np.broadcast_to(cols, (k, r, c))
     return sp.csr_matrix((M.reshape(-1), cols.reshape(-1),
@@ -622,6 +651,11 @@ class _Working:
         self.A = _block_diagonal(own.A[rows])
         self.Bw = _block_diagonal(own.Bw[rows])
         self.Cz = _block_diagonal(own.Cz[rows])
+        # the channel entries then the outputs
+        self.Czy = _block_diagonal(np.concatenate([own.Cz[rows],
+                                                   own.Cy[rows]], axis=1))
+        self.dzu = own.dzu[rows]
+        self.kry, self.markov = own.kry[..., rows], own.markov[..., rows]
         self.bu = own.bu[rows].reshape(-1)
         self.tau = own.tau[rows][:, None, :]
         self.tau_min = own.tau_min[rows]
@@ -632,12 +666,40 @@ def _member_breakpoints(t0, t_end, tau, max_count):
     computes it: one propagation per distinct set of delays (the members
     sharing it get the same times), never one scaled schedule for all
     (its merge tolerance would follow the smallest delay of the ensemble
-    and merge away the levels of the others)."""
+    and merge away the levels of the others); the sets of one distinct
+    delay all at once (`_multiples`)."""
     sets, which = np.unique(tau, axis=0, return_inverse=True)
     which = np.asarray(which).reshape(-1)
-    own = [propagate_breakpoints(t0, t_end, d, neutral=False, max_level=5,
-                                 max_count=max_count) for d in sets]
+    one = np.all(sets == sets[:, :1], axis=1) & (sets[:, 0] > 0) & \
+        np.isfinite(sets[:, 0])
+    own = [np.empty(0)] * len(sets)
+    for i, b in zip(np.flatnonzero(one), _multiples(
+            t0, t_end, sets[one, 0], max_count)):
+        own[i] = b
+    for i in np.flatnonzero(~one):
+        own[i] = propagate_breakpoints(t0, t_end, sets[i], neutral=False,
+                                       max_level=5, max_count=max_count)
     return [own[i] for i in which]
+
+
+def _multiples(t0, t_end, d, max_count):
+    """`propagate_breakpoints` (level 5) of single positive delays d (S,),
+    all at once: the sums d, d + d, ... level by level, kept while within
+    the span and `max_count`, merged where closer than its tolerance."""
+    span = t_end - t0
+    if span <= 0 or not d.size:
+        return [np.empty(0)] * d.size
+    lev = np.empty((d.size, 5))
+    a = np.zeros(d.size)
+    for j in range(5):
+        a = a + d
+        lev[:, j] = a
+    keep = (lev <= span * (1 + 1e-14)) & (d <= span)[:, None] & (
+        np.arange(5) < max_count)
+    keep = np.logical_and.accumulate(keep, axis=1)
+    tol = 1e-12 * max(span, 1.0)
+    keep[:, 1:] &= np.diff(lev, axis=1) > tol
+    return [t0 + r[k] for r, k in zip(lev, keep)]
 
 
 #: members per own-steps run (bounds the memory of the responses and of
@@ -645,9 +707,9 @@ def _member_breakpoints(t0, t_end, tau, max_count):
 OWN_CHUNK = 4096
 
 
-def run_own(systems, mats, u, x0, xh, T, options) -> list[tuple]:
-    """The own-steps runs of all members (chunks of `OWN_CHUNK`): per
-    member (X (nstates, len T), Y (noutputs, len T), success, message),
+def run_own(systems, mats, u, x0, xh, T, options) -> tuple:
+    """The own-steps runs of all members (chunks of `OWN_CHUNK`): (X (N,
+    nstates, len T), Y (N, noutputs, len T), success (N,), messages),
     NaN past where a member stopped.  `options`: `simulate`'s, checked
     by it (only `OPTIONS`)."""
     from ..sim.simulate import _checked_options
@@ -659,11 +721,17 @@ def run_own(systems, mats, u, x0, xh, T, options) -> list[tuple]:
                          "auto", kw["rtol"], kw["atol"], kw["max_step"],
                          kw["max_abs"], None, kw["max_steps"],
                          kw["max_breakpoints"], None)
-    out: list[tuple] = []
+    runs = []
     for a in range(0, len(systems), OWN_CHUNK):
         sl = slice(a, a + OWN_CHUNK)
-        o = OwnSteps(systems[sl], mats[sl], u, x0[sl], xh[sl], T, rtol=rtol,
-                     atol=atol, max_step=max_step, max_steps=max_steps,
-                     max_abs=max_abs, max_breakpoints=max_bps).run()
-        out.extend(zip(o.X, o.Y, o.success.tolist(), o.messages))
-    return out
+        runs.append(OwnSteps(
+            systems[sl], mats[sl], u, x0[sl], xh[sl], T, rtol=rtol,
+            atol=atol, max_step=max_step, max_steps=max_steps,
+            max_abs=max_abs, max_breakpoints=max_bps).run())
+    if len(runs) == 1:
+        o = runs[0]
+        return o.X, o.Y, o.success, o.messages
+    return (np.concatenate([o.X for o in runs]),
+            np.concatenate([o.Y for o in runs]),
+            np.concatenate([o.success for o in runs]),
+            [msg for o in runs for msg in o.messages])
