@@ -46,7 +46,8 @@ import scipy.sparse as sp
 
 from ..core.arrays import real_array
 from ..sim.breakpoints import LAND_WITHIN, REACHED, propagate_breakpoints
-from ..sim.control import (FAC_MAX, FAC_MIN, INSIDE_FROM, SHRINK_FAILED,
+from ..sim.control import (FAC_MAX, FAC_MIN, INSIDE_FROM, ITERATION_BACKOFF,
+                           ITERATION_RELAX, SHRINK_FAILED,
                            SHRINK_NOT_FINITE, initial_steps)
 from ..sim.dopri import DormandPrince54 as _DP
 from .own_iteration import (_C_MOVE, _JP, _dopri, _read_map, _rounds,
@@ -333,6 +334,11 @@ class OwnSteps:
         self.bp_i = np.zeros(N, dtype=np.int64)
         self.nacc = np.zeros(N, dtype=np.int64)
         self.fac_max = np.full(N, FAC_MAX)
+        # the bound after repeated failures of the iteration inside steps
+        # (StepController.iteration_failed), per member
+        self.h_iter = np.full(N, np.inf)
+        self.failed_at = np.full(N, np.inf)
+        self.accepted_since = np.zeros(N, dtype=bool)
         self.done = np.zeros(N, dtype=bool)
         self.success = np.ones(N, dtype=bool)
         self.messages = ["integration finished"] * N
@@ -461,7 +467,8 @@ class OwnSteps:
         a = work.rows
         ta = self.t[a]
         nxt = self.bps[a, self.bp_i[a]]
-        h_try = np.minimum(self.h[a], self.max_step)
+        h_try = np.minimum(np.minimum(self.h[a], self.max_step),
+                           self.h_iter[a])
         h_try = np.where((h_try > work.tau_min) & (
             h_try <= INSIDE_FROM * work.tau_min), work.tau_min, h_try)
         gap = nxt - ta
@@ -488,6 +495,7 @@ class OwnSteps:
                 finite, ha * np.maximum(FAC_MIN, fac),
                 ha * SHRINK_NOT_FINITE)))
         self.fac_max[a] = np.where(ok, FAC_MAX, 1.0)
+        self._iteration_bound(a, ok, failed & live, ha)
         if not finite[live].all() or failed[live].any():
             stuck = live & (~finite | failed) & (
                 self.h[a] <= 1e-12 * np.maximum(1.0, np.abs(ta)))
@@ -497,6 +505,22 @@ class OwnSteps:
         if ok.any():
             self._accept(work, ok, ta, ha, np.where(lands, nxt, ta + ha),
                          x_new, K, lands)
+
+    def _iteration_bound(self, a, ok, failed, ha):
+        """The single run's bound on the proposals after an iteration
+        inside a step fails again at a length the step grew back to
+        (`StepController.iteration_failed`), and its growth at every
+        accepted step."""
+        if failed.any():
+            rows, hf = a[failed], ha[failed]
+            again = self.accepted_since[rows] & (
+                hf >= ITERATION_BACKOFF * self.failed_at[rows])
+            self.h_iter[rows[again]] = ITERATION_BACKOFF * hf[again]
+            self.failed_at[rows] = hf
+            self.accepted_since[rows] = False
+        if ok.any():
+            self.h_iter[a[ok]] *= ITERATION_RELAX
+            self.accepted_since[a[ok]] = True
 
     def _fail(self, rows, message):
         rows = rows[~self.done[rows]]
