@@ -444,7 +444,12 @@ class Network:
         Notes
         -----
         States and outputs are ordered and labelled as in `block_diagram`,
-        so the two give the same trajectories.  The core's parameters are
+        so the two give the same trajectories.  The delay channels are
+        ordered by sending node (one sender's links in link order, each
+        link's m components together), then the delayed system-leader
+        links: the channels that read one sender's history are neighbours,
+        so that a read of all channels walks the history's storage forward
+        (see `wavecontrol.sim.history`).  The core's parameters are
         closed over (its `params` is empty).
         """
         if "vec" not in self._cache:

@@ -105,13 +105,22 @@ class _Layout:
 
 class _Channels:
     """The delay channels: one per component of each delayed link, then
-    one per component of each delayed system-leader link."""
+    one per component of each delayed system-leader link.
+
+    The delayed links are taken in the order of their senders (stably:
+    link order among one sender's), not of the links: the channels that
+    read one sender's history are then neighbours, and a read of all
+    channels walks the history's storage (one row per sender) forward
+    instead of jumping across it (the 10^5-node lattice, whose history is
+    larger than the caches: about 10% less CPU time in its reads).
+    """
 
     def __init__(self, net, lay):
         m = lay.m
         T = net.link_delays
         cdx = np.arange(m)
-        self.dl = dl = np.flatnonzero(T > 0)
+        dl = np.flatnonzero(T > 0)
+        self.dl = dl = dl[np.argsort(net.link_src[dl], kind="stable")]
         self.zl = np.flatnonzero(T == 0)
         # into y_flat
         self.ch_src = (net.link_src[dl][:, None] * m + cdx).reshape(-1)

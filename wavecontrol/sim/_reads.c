@@ -124,8 +124,20 @@ typedef struct {
 #define ALWAYS_INLINE inline
 #endif
 
+/* Whether row q of piece p has no sub-pieces of its own: the piece has
+ * none, or (the sub-piece arrays present) its first-sub-piece entry for q
+ * is -1.  A piece with sub-pieces for a few rows (a kink of a few signals
+ * inside the step) is then read by the other rows as a plain piece. */
+static ALWAYS_INLINE int plain(const args *A, int64_t p, int64_t q)
+{
+    if (A->sptr[p] == A->sptr[p + 1])
+        return 1;
+    return A->ns > 0 && A->sfirst[p * A->nrows + q] < 0;
+}
+
 /* Channel k of an ordered read (index times rt[r] + sh[r] increasing) whose
- * rows fall in one piece, or straddle one boundary, without sub-pieces:
+ * rows fall in one piece, or straddle one boundary, without sub-pieces of
+ * its row:
  * its values written, 1; else 0 (the general path reads it).  Inlined with
  * m a constant for the methods' usual row counts, so that the rows' times
  * stay in registers and the row loops unroll. */
@@ -135,7 +147,6 @@ read_ordered(const args *A, Py_ssize_t k, int64_t q, int64_t p,
 {
     const double *tb = A->tb;
     const Py_ssize_t n = A->n, nrows = A->nrows, ldo = A->ldo;
-    const int64_t *sptr = A->sptr;
     const double tk = A->tau[k];
     double *o = A->out + k;
     double s = rt[0] - tk;
@@ -145,7 +156,7 @@ read_ordered(const args *A, Py_ssize_t k, int64_t q, int64_t p,
     const double b = tb[p + 1];
     s = rt[m - 1] - tk;
     si = s + sh[m - 1];
-    if ((p == n - 1 || si < b) && sptr[p] == sptr[p + 1]) {
+    if ((p == n - 1 || si < b) && plain(A, p, q)) {
         /* every row in one piece without sub-pieces */
         const double a = tb[p];
         const double *c = A->coef + (p * nrows + q) * 5;
@@ -154,7 +165,8 @@ read_ordered(const args *A, Py_ssize_t k, int64_t q, int64_t p,
         A->nxt[k] = p;
         return 1;
     }
-    if (p < n - 1 && si < tb[p + 2] && sptr[p] == sptr[p + 2]) {
+    if (p < n - 1 && si < tb[p + 2] && plain(A, p, q) &&
+        plain(A, p + 1, q)) {
         /* one piece boundary among the rows, no sub-pieces; the piece of
          * each row chosen without a branch (where the boundary falls
          * among the rows is random) */
@@ -199,6 +211,8 @@ static ALWAYS_INLINE void prefetch_piece(const args *A, Py_ssize_t k)
     const double *c = A->coef + (p * A->nrows + q) * 5;
     PREFETCH_LINE(c);
     PREFETCH_LINE(c + 4);
+    if (A->ns > 0 && A->sptr[p] < A->sptr[p + 1])
+        PREFETCH_LINE(A->sfirst + p * A->nrows + q);
     if (p + 1 < A->n) {
         PREFETCH_LINE(c + A->nrows * 5);
         PREFETCH_LINE(c + A->nrows * 5 + 4);
