@@ -49,3 +49,23 @@ def test_paths_agree_with_leaders_and_matrix_gains():
     ra = net.simulate(T, x0, path="block", fixed_step=0.05)
     rb = net.simulate(T, x0, path="vectorised", fixed_step=0.05)
     assert np.max(np.abs(ra.outputs - rb.outputs)) < 1e-12
+
+
+def test_vectorised_coupling_same_compiled_and_in_scipy(monkeypatch):
+    # the compiled coupling pass against scipy's products (the extension
+    # switched off for the coupling only): the same trajectories, and both
+    # against the block diagram's
+    from wavecontrol.sim import kernels
+    net = consensus_network(wc.ring_graph(12), delays=("uniform", 0.3, 0.7,
+                                                       5))
+    x0 = np.random.default_rng(3).uniform(-1, 1, 12)
+    T = np.linspace(0, 3, 31)
+    kernels._load()
+    assert kernels._state["coupling"] is not None or \
+        not kernels.available()
+    fast = net.simulate(T, x0, path="vectorised").outputs
+    monkeypatch.setitem(kernels._state, "coupling", None)
+    slow = net.simulate(T, x0, path="vectorised").outputs
+    np.testing.assert_array_equal(fast, slow)
+    ref = net.simulate(T, x0, path="block", rtol=1e-10, atol=1e-12).outputs
+    np.testing.assert_allclose(fast, ref, atol=1e-5)

@@ -732,3 +732,83 @@ def test_stage_reader_reads_as_read_rows(reads):
         h.read_rows(rows_t, shifts, tau, start.copy(), want_nxt)
         np.testing.assert_array_equal(nxt, want_nxt)
     assert h.nsub == 2
+
+
+def _csr(n, ncols, nnz, seed):
+    import scipy.sparse as sp
+    rng = np.random.default_rng(seed)
+    A = sp.csr_matrix((rng.standard_normal(nnz),
+                       (rng.integers(0, n, nnz), rng.integers(0, ncols, nnz))),
+                      shape=(n, ncols))
+    return A, rng
+
+
+@needs_jit
+@pytest.mark.parametrize("n, ncols, nnz", [(1, 1, 1), (7, 30, 0),
+                                           (50, 200, 600), (300, 90, 2000)])
+def test_compiled_coupling_is_scipy_product_plus_diagonal(n, ncols, nnz):
+    # bit-identical to scipy's A @ w then += d * y, and equal to a dense
+    # product to rounding (empty rows included)
+    A, rng = _csr(n, ncols, nnz, seed=n + nnz)
+    w, d, y = rng.standard_normal(ncols), rng.standard_normal(n), \
+        rng.standard_normal(n)
+    got = kernels.coupling(A, d, w, y)
+    ref = A @ w
+    ref += d * y
+    np.testing.assert_array_equal(got, ref)
+    np.testing.assert_allclose(got, A.toarray() @ w + d * y, rtol=1e-12,
+                               atol=1e-12)
+
+
+@needs_jit
+def test_compiled_coupling_declines_what_it_cannot_take():
+    # None (the caller computes it in scipy) for int64 indices, other
+    # dtypes, non-contiguous or misshaped vectors
+    A, rng = _csr(20, 40, 100, seed=5)
+    w, d, y = rng.standard_normal(40), rng.standard_normal(20), \
+        rng.standard_normal(20)
+    assert kernels.coupling(A, d, w, y) is not None
+    A64 = A.copy()
+    A64.indices = A64.indices.astype(np.int64)
+    A64.indptr = A64.indptr.astype(np.int64)
+    assert kernels.coupling(A64, d, w, y) is None
+    assert kernels.coupling(A, d, w.astype(np.float32), y) is None
+    assert kernels.coupling(A, d, np.repeat(w, 2)[::2], y) is None
+    assert kernels.coupling(A, d, w[:-1], y) is None
+    assert kernels.coupling(A, d[:-1], w, y) is None
+    assert kernels.coupling(A, d, w, list(y)) is None
+
+
+@needs_jit
+def test_compiled_coupling_rejects_bad_arrays():
+    from wavecontrol.sim import _reads
+    A, rng = _csr(20, 40, 100, seed=6)
+    w, d, y = rng.standard_normal(40), rng.standard_normal(20), \
+        rng.standard_normal(20)
+    out = np.empty(20)
+    args = [A.indptr, A.indices, A.data, w, d, y, out]
+    _reads.coupling(*args)
+
+    def call(k, v):
+        a = list(args)
+        a[k] = v
+        _reads.coupling(*a)
+
+    with pytest.raises(TypeError, match="7 arguments expected"):
+        _reads.coupling(*args[:6])
+    with pytest.raises(TypeError, match="indices must be a 1-d array of "
+                                        "int32"):
+        call(1, A.indices.astype(np.int64))
+    with pytest.raises(TypeError, match="out must be a C-contiguous "
+                                        "writable"):
+        call(6, np.empty(40)[::2])
+    with pytest.raises(ValueError, match="indptr must have len"):
+        call(4, d[:-1])
+    bad = A.indices.copy()
+    bad[3] = 40
+    with pytest.raises(ValueError, match="outside the matrix"):
+        call(1, bad)
+    badptr = A.indptr.copy()
+    badptr[5] = badptr[4] - 1
+    with pytest.raises(ValueError, match="outside the matrix"):
+        call(0, badptr)

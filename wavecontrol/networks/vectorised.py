@@ -11,6 +11,7 @@ import scipy.sparse as sp
 import control as ct
 
 from ..core import pcontrol
+from ..sim import kernels
 from ..core.delaysys import (CHANNEL_IN, CHANNEL_OUT, DelaySystem,
                              _channel_labels, set_labels)
 from .nodes import _NodeGroup
@@ -301,11 +302,16 @@ def _stage_functions(lay, ch, mats, modes, Kly, fl):
         else:
             Kw, Ky, Ky_diag = mats
         if nch:
-            uc = Kw @ w
-            if Ky_diag is not None:
-                uc += Ky_diag * yf
-            else:
-                uc += Ky @ yf
+            # (a diagonal Ky: both products in one compiled pass, where
+            # it applies)
+            uc = None if Ky_diag is None else \
+                kernels.coupling(Kw, Ky_diag, w, yf)
+            if uc is None:
+                uc = Kw @ w
+                if Ky_diag is not None:
+                    uc += Ky_diag * yf
+                else:
+                    uc += Ky @ yf
         else:
             uc = Ky @ yf
         if Kly is not None:

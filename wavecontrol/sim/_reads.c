@@ -3,6 +3,7 @@
  * read(tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, k0, k1,
  *      sptr, sfirst, skey, sta, stb, scoef[, counter, chunk])
  * advance(tb, n, cur, t_now, tau)
+ * coupling(indptr, indices, data, w, d, y, out)
  *
  * The arithmetic and its order are those of ChannelHistory's numpy reads
  * (local time (s - a) / (b - a) clipped to [0, 1], then Horner from the
@@ -34,8 +35,8 @@ static void release(bufs *b)
     b->n = 0;
 }
 
-/* a C-contiguous buffer of 8-byte items ('d': float64; else int64), of
- * `ndim` dimensions, writable if asked */
+/* a C-contiguous buffer of `ndim` dimensions, writable if asked, of
+ * 8-byte items ('d': float64, 'q': int64) or 4-byte ones ('i': int32) */
 static int take(bufs *b, PyObject *obj, const char *name, char kind,
                 int ndim, int writable)
 {
@@ -52,12 +53,18 @@ static int take(bufs *b, PyObject *obj, const char *name, char kind,
     const char *f = v->format ? v->format : "B";
     if (f[0] == '<' || f[0] == '=' || f[0] == '@')
         f++;
-    int ok = v->itemsize == 8 && f[1] == '\0' &&
-             (kind == 'd' ? f[0] == 'd' : (f[0] == 'l' || f[0] == 'q'));
-    if (!ok || v->ndim != ndim) {
+    int ok;
+    if (kind == 'd')
+        ok = v->itemsize == 8 && f[0] == 'd';
+    else if (kind == 'i')
+        ok = v->itemsize == 4 && (f[0] == 'i' || f[0] == 'l');
+    else
+        ok = v->itemsize == 8 && (f[0] == 'l' || f[0] == 'q');
+    if (!ok || f[1] != '\0' || v->ndim != ndim) {
         PyErr_Format(PyExc_TypeError,
                      "%s: %s must be a %d-d array of %s", b->fn, name, ndim,
-                     kind == 'd' ? "float64" : "int64");
+                     kind == 'd' ? "float64" : kind == 'i' ? "int32"
+                                                           : "int64");
         return -1;
     }
     return 0;
@@ -534,11 +541,82 @@ fail:
     return NULL;
 }
 
+/* coupling(indptr, indices, data, w, d, y, out): out = A w + d * y, A the
+ * CSR matrix (indptr, indices, data) with int32 indices, d * y elementwise.
+ * Each row's sum starts at 0 and adds the products in stored order, then
+ * d[i] y[i]: scipy's product A @ w followed by numpy's += d * y, in one
+ * pass and bit-identical to them. */
+static PyObject *reads_coupling(PyObject *self, PyObject *const *argv,
+                                Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 7) {
+        PyErr_Format(PyExc_TypeError,
+                     "coupling: 7 arguments expected, got %zd", nargs);
+        return NULL;
+    }
+    bufs B = {.n = 0, .fn = "coupling"};
+    if (take(&B, argv[0], "indptr", 'i', 1, 0) ||
+        take(&B, argv[1], "indices", 'i', 1, 0) ||
+        take(&B, argv[2], "data", 'd', 1, 0) ||
+        take(&B, argv[3], "w", 'd', 1, 0) ||
+        take(&B, argv[4], "d", 'd', 1, 0) ||
+        take(&B, argv[5], "y", 'd', 1, 0) ||
+        take(&B, argv[6], "out", 'd', 1, 1)) {
+        release(&B);
+        return NULL;
+    }
+    const int32_t *ptr = B.v[0].buf, *idx = B.v[1].buf;
+    const double *data = B.v[2].buf, *w = B.v[3].buf, *d = B.v[4].buf,
+                 *y = B.v[5].buf;
+    double *out = B.v[6].buf;
+    const Py_ssize_t n = B.v[6].shape[0], nnz = B.v[1].shape[0],
+                     ncols = B.v[3].shape[0];
+    if (B.v[0].shape[0] != n + 1 || B.v[2].shape[0] != nnz ||
+        B.v[4].shape[0] != n || B.v[5].shape[0] != n) {
+        PyErr_SetString(PyExc_ValueError,
+                        "coupling: indptr must have len(out) + 1 entries, "
+                        "data as many as indices, d and y len(out)");
+        release(&B);
+        return NULL;
+    }
+    int rc = 0;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < n && rc == 0; i++) {
+        const int32_t lo = ptr[i], hi = ptr[i + 1];
+        if (lo < 0 || hi < lo || hi > nnz) {
+            rc = -1;
+            break;
+        }
+        double s = 0.0;
+        for (int32_t j = lo; j < hi; j++) {
+            const int32_t c = idx[j];
+            if (c < 0 || c >= ncols) {
+                rc = -1;
+                break;
+            }
+            s += data[j] * w[c];
+        }
+        s += d[i] * y[i];
+        out[i] = s;
+    }
+    Py_END_ALLOW_THREADS
+    release(&B);
+    if (rc < 0) {
+        PyErr_SetString(PyExc_ValueError,
+                        "coupling: indptr or indices outside the matrix");
+        return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"read", (PyCFunction)(void (*)(void))reads_read, METH_FASTCALL,
      "Delayed values of channels k0 <= k < k1 (see kernels.read_rows)."},
     {"advance", (PyCFunction)(void (*)(void))reads_advance, METH_FASTCALL,
      "Cursors moved forward to the pieces holding t_now - tau."},
+    {"coupling", (PyCFunction)(void (*)(void))reads_coupling, METH_FASTCALL,
+     "A w + d * y for a CSR matrix A (see kernels.coupling)."},
     {NULL, NULL, 0, NULL}
 };
 

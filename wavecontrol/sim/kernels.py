@@ -32,7 +32,7 @@ import numpy as np
 __all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "WARN_CHANNELS",
            "compiled_read",
            "CompiledReadsMissing", "available", "warn_if_missing",
-           "read_rows", "advance"]
+           "read_rows", "advance", "coupling"]
 
 #: channels from which `ChannelHistory` uses the compiled reads (every
 #: history; the tests raise it to reach the numpy reads)
@@ -73,8 +73,8 @@ def _nthreads() -> int:
     return min(cores, 4)
 
 
-_state = {"loaded": False, "read": None, "advance": None, "why": None,
-          "warned": False}
+_state = {"loaded": False, "read": None, "advance": None, "coupling": None,
+          "why": None, "warned": False}
 
 #: channels from which a history read in numpy because the extension is
 #: missing (not switched off) warns, once per process
@@ -116,6 +116,7 @@ def _load():
         return
     _state["read"] = _reads.read
     _state["advance"] = _reads.advance
+    _state["coupling"] = _reads.coupling
 
 
 def available() -> bool:
@@ -205,3 +206,30 @@ def advance(tb, n, cur, t_now, tau):
     """Move every ``cur[k]`` forward (in place) to the piece holding
     ``t_now - tau[k]``."""
     _state["advance"](tb, n, cur, t_now, tau)
+
+
+def coupling(A, d, w, y):
+    """``A @ w + d * y`` (A a scipy CSR matrix, d, w, y 1-D float arrays)
+    in one compiled pass, bit-identical to scipy's product followed by
+    numpy's ``+= d * y``; None where the compiled loop does not apply
+    (the extension missing or switched off, indices other than int32,
+    arrays not contiguous float64 or not shaped to A: the caller then
+    computes it in scipy, which reports any misfit)."""
+    _load()
+    fn = _state["coupling"]
+    if fn is None:
+        return None
+    n, ncols = A.shape
+    if (A.indptr.dtype != np.int32 or A.indices.dtype != np.int32
+            or A.data.dtype != np.float64
+            or not _vector(w, ncols) or not _vector(y, n)
+            or not _vector(d, n)):
+        return None
+    out = np.empty(n)
+    fn(A.indptr, A.indices, A.data, w, d, y, out)
+    return out
+
+
+def _vector(v, size):
+    return (isinstance(v, np.ndarray) and v.dtype == np.float64
+            and v.shape == (size,) and v.flags.c_contiguous)
