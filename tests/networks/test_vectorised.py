@@ -69,3 +69,24 @@ def test_vectorised_coupling_same_compiled_and_in_scipy(monkeypatch):
     np.testing.assert_array_equal(fast, slow)
     ref = net.simulate(T, x0, path="block", rtol=1e-10, atol=1e-12).outputs
     np.testing.assert_allclose(fast, ref, atol=1e-5)
+
+
+def test_channels_follow_the_senders_and_rows_sum_in_link_order():
+    # the channels are the delayed links sorted by sender (stably); each
+    # row of Kw still adds its terms in link order: Kw @ w equals, to the
+    # bit, the sums written out link by link in Python floats
+    rng = np.random.default_rng(4)
+    edges = random_connected_graph(15, 12, seed=4)
+    net = Network(edges, gain=rng.uniform(0.5, 2.0, 2 * len(edges)),
+                  delays=("uniform", 0.2, 0.8, 9))
+    sys = net.vectorised()
+    Kw = net._cache["vec_info"]["Kw"]
+    links = sorted(range(net.nlinks), key=lambda k: net.link_src[k])
+    np.testing.assert_array_equal(sys.delays, net.link_delays[links])
+    channel = {k: j for j, k in enumerate(links)}
+    w = rng.standard_normal(Kw.shape[1])
+    want = np.zeros(Kw.shape[0])
+    for k in range(net.nlinks):                       # link order
+        i = net.link_dst[k]
+        want[i] = want[i] + net.link_gains[k, 0, 0] * w[channel[k]]
+    np.testing.assert_array_equal(Kw @ w, want)

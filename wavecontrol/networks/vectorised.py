@@ -120,8 +120,14 @@ class _Channels:
         m = lay.m
         T = net.link_delays
         cdx = np.arange(m)
-        dl = np.flatnonzero(T > 0)
-        self.dl = dl = dl[np.argsort(net.link_src[dl], kind="stable")]
+        self.dl_links = dl = np.flatnonzero(T > 0)
+        order = np.argsort(net.link_src[dl], kind="stable")
+        self.dl = dl = dl[order]
+        # the channel number of each component of the delayed links taken
+        # in link order (see `_Coupling.matrices`)
+        pos = np.empty_like(order)
+        pos[order] = np.arange(order.size)
+        self.link_channel = (pos[:, None] * m + cdx).reshape(-1)
         self.zl = np.flatnonzero(T == 0)
         # into y_flat
         self.ch_src = (net.link_src[dl][:, None] * m + cdx).reshape(-1)
@@ -194,16 +200,26 @@ class _Coupling:
         """(Kw, Ky, diagonal of Ky or None) for link gains K."""
         n, m, ch = self.n, self.m, self.ch
         src, dst, a_i, c_i = self.src, self.dst, self.a_i, self.c_i
-        dl, zl = ch.dl, ch.zl
+        zl = ch.zl
         extra_r, extra_c, extra_v = self.extra
-        rows = (dst[dl][:, None] * m + a_i).reshape(-1)
-        cols = (np.arange(dl.size)[:, None] * m + c_i).reshape(-1)
-        vals = K[dl][:, a_i, c_i].reshape(-1)
+        # Kw built with the delayed links in link order, then its columns
+        # renumbered to the channels' (sender) order without re-sorting
+        # them: each row keeps its entries, and so its sums, in link
+        # order, and the products are those of a link-ordered Kw to the
+        # bit (the indices are then unsorted within a row, as CSR allows)
+        dll = ch.dl_links
+        rows = (dst[dll][:, None] * m + a_i).reshape(-1)
+        cols = (np.arange(dll.size)[:, None] * m + c_i).reshape(-1)
+        vals = K[dll][:, a_i, c_i].reshape(-1)
         rows = np.concatenate([rows, np.asarray(ch.lch_rows, np.int64)])
         cols = np.concatenate([cols, np.asarray(ch.lch_cols, np.int64)])
         vals = np.concatenate([vals, np.asarray(ch.lch_vals, float)])
         Kw = sp.csr_matrix((vals, (rows, cols)), shape=(n * m, ch.nch))
         Kw.eliminate_zeros()
+        renumber = np.concatenate([ch.link_channel, np.arange(
+            ch.link_channel.size, ch.nch)]).astype(Kw.indices.dtype)
+        Kw.indices = renumber[Kw.indices]
+        Kw.has_sorted_indices = False
         # Ky: direct (zero-delay) links and the -sum K self terms
         r_d = (dst[zl][:, None] * m + a_i).reshape(-1)
         c_d = (src[zl][:, None] * m + c_i).reshape(-1)
