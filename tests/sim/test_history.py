@@ -758,6 +758,16 @@ def test_compiled_coupling_is_scipy_product_plus_diagonal(n, ncols, nnz):
     np.testing.assert_array_equal(got, ref)
     np.testing.assert_allclose(got, A.toarray() @ w + d * y, rtol=1e-12,
                                atol=1e-12)
+    # a matrix of ones: its values need not be read (unit), the same sums
+    assert not kernels.unit_values(A) or nnz == 0
+    A.data[:] = 1.0
+    assert kernels.unit_values(A)
+    ref = A @ w
+    ref += d * y
+    np.testing.assert_array_equal(kernels.coupling(A, d, w, y, unit=True),
+                                  ref)
+    np.testing.assert_allclose(ref, A.toarray() @ w + d * y, rtol=1e-12,
+                               atol=1e-12)
 
 
 @needs_jit
@@ -804,6 +814,10 @@ def test_compiled_coupling_rejects_bad_arrays():
         call(6, np.empty(40)[::2])
     with pytest.raises(ValueError, match="indptr must have len"):
         call(4, d[:-1])
+    with pytest.raises(ValueError, match="indptr must have len"):
+        call(2, A.data[:-1])
+    call(2, None)                       # unit values: accepted
+    np.testing.assert_array_equal(out, A.astype(bool) @ w + d * y)
     bad = A.indices.copy()
     bad[3] = 40
     with pytest.raises(ValueError, match="outside the matrix"):

@@ -61,7 +61,7 @@ def _vectorised_core(net, mode_gains=None, mode_index=None):
                       # inputs), so the linear analyses need no point
                       linear_core=not lay.lsys and mode_gains is None and all(
                           g.kind == "ss" for g in lay.groups))
-    Kw, Ky, _ = mats
+    Kw, Ky = mats[:2]
     return sys, dict(Kw=Kw, Ky=Ky, groups=lay.groups)
 
 
@@ -197,7 +197,8 @@ class _Coupling:
         self.nly = lay.nly
 
     def matrices(self, K):
-        """(Kw, Ky, diagonal of Ky or None) for link gains K."""
+        """(Kw, Ky, diagonal of Ky or None, whether Kw's values are all 1)
+        for link gains K."""
         n, m, ch = self.n, self.m, self.ch
         src, dst, a_i, c_i = self.src, self.dst, self.a_i, self.c_i
         zl = ch.zl
@@ -238,7 +239,7 @@ class _Coupling:
         # links): then a product with its diagonal
         diag = Ky.diagonal() if Ky.nnz == np.count_nonzero(
             Ky.diagonal()) else None
-        return Kw, Ky, diag
+        return Kw, Ky, diag, kernels.unit_values(Kw)
 
     def leader_matrix(self):
         """Kly (n m, m * system leaders): the undelayed system leaders'
@@ -314,14 +315,14 @@ def _stage_functions(lay, ch, mats, modes, Kly, fl):
 
     def coupling(t, x, w, yf, yl):
         if mode_of is not None:
-            Kw, Ky, Ky_diag = mode_mats[mode_of(t)]
+            Kw, Ky, Ky_diag, unit = mode_mats[mode_of(t)]
         else:
-            Kw, Ky, Ky_diag = mats
+            Kw, Ky, Ky_diag, unit = mats
         if nch:
             # (a diagonal Ky: both products in one compiled pass, where
             # it applies)
             uc = None if Ky_diag is None else \
-                kernels.coupling(Kw, Ky_diag, w, yf)
+                kernels.coupling(Kw, Ky_diag, w, yf, unit)
             if uc is None:
                 uc = Kw @ w
                 if Ky_diag is not None:

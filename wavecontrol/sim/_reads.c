@@ -545,7 +545,9 @@ fail:
  * CSR matrix (indptr, indices, data) with int32 indices, d * y elementwise.
  * Each row's sum starts at 0 and adds the products in stored order, then
  * d[i] y[i]: scipy's product A @ w followed by numpy's += d * y, in one
- * pass and bit-identical to them. */
+ * pass and bit-identical to them.  data None: every stored entry is 1 (the
+ * products are the values themselves, exactly; the values of A are then
+ * not read, a third of the pass's memory traffic). */
 static PyObject *reads_coupling(PyObject *self, PyObject *const *argv,
                                 Py_ssize_t nargs)
 {
@@ -556,24 +558,25 @@ static PyObject *reads_coupling(PyObject *self, PyObject *const *argv,
         return NULL;
     }
     bufs B = {.n = 0, .fn = "coupling"};
+    const int unit = argv[2] == Py_None;
     if (take(&B, argv[0], "indptr", 'i', 1, 0) ||
         take(&B, argv[1], "indices", 'i', 1, 0) ||
-        take(&B, argv[2], "data", 'd', 1, 0) ||
         take(&B, argv[3], "w", 'd', 1, 0) ||
         take(&B, argv[4], "d", 'd', 1, 0) ||
         take(&B, argv[5], "y", 'd', 1, 0) ||
-        take(&B, argv[6], "out", 'd', 1, 1)) {
+        take(&B, argv[6], "out", 'd', 1, 1) ||
+        (!unit && take(&B, argv[2], "data", 'd', 1, 0))) {
         release(&B);
         return NULL;
     }
     const int32_t *ptr = B.v[0].buf, *idx = B.v[1].buf;
-    const double *data = B.v[2].buf, *w = B.v[3].buf, *d = B.v[4].buf,
-                 *y = B.v[5].buf;
-    double *out = B.v[6].buf;
-    const Py_ssize_t n = B.v[6].shape[0], nnz = B.v[1].shape[0],
-                     ncols = B.v[3].shape[0];
-    if (B.v[0].shape[0] != n + 1 || B.v[2].shape[0] != nnz ||
-        B.v[4].shape[0] != n || B.v[5].shape[0] != n) {
+    const double *w = B.v[2].buf, *d = B.v[3].buf, *y = B.v[4].buf;
+    const double *data = unit ? NULL : B.v[6].buf;
+    double *out = B.v[5].buf;
+    const Py_ssize_t n = B.v[5].shape[0], nnz = B.v[1].shape[0],
+                     ncols = B.v[2].shape[0];
+    if (B.v[0].shape[0] != n + 1 || (!unit && B.v[6].shape[0] != nnz) ||
+        B.v[3].shape[0] != n || B.v[4].shape[0] != n) {
         PyErr_SetString(PyExc_ValueError,
                         "coupling: indptr must have len(out) + 1 entries, "
                         "data as many as indices, d and y len(out)");
@@ -595,7 +598,7 @@ static PyObject *reads_coupling(PyObject *self, PyObject *const *argv,
                 rc = -1;
                 break;
             }
-            s += data[j] * w[c];
+            s += data ? data[j] * w[c] : w[c];
         }
         s += d[i] * y[i];
         out[i] = s;

@@ -32,7 +32,7 @@ import numpy as np
 __all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "WARN_CHANNELS",
            "compiled_read",
            "CompiledReadsMissing", "available", "warn_if_missing",
-           "read_rows", "advance", "coupling"]
+           "read_rows", "advance", "coupling", "unit_values"]
 
 #: channels from which `ChannelHistory` uses the compiled reads (every
 #: history; the tests raise it to reach the numpy reads)
@@ -208,13 +208,15 @@ def advance(tb, n, cur, t_now, tau):
     _state["advance"](tb, n, cur, t_now, tau)
 
 
-def coupling(A, d, w, y):
+def coupling(A, d, w, y, unit=False):
     """``A @ w + d * y`` (A a scipy CSR matrix, d, w, y 1-D float arrays)
     in one compiled pass, bit-identical to scipy's product followed by
     numpy's ``+= d * y``; None where the compiled loop does not apply
     (the extension missing or switched off, indices other than int32,
     arrays not contiguous float64 or not shaped to A: the caller then
-    computes it in scipy, which reports any misfit)."""
+    computes it in scipy, which reports any misfit).  `unit`: the caller
+    knows that every stored value of A is 1 (`unit_values`); they are then
+    not read."""
     _load()
     fn = _state["coupling"]
     if fn is None:
@@ -226,8 +228,14 @@ def coupling(A, d, w, y):
             or not _vector(d, n)):
         return None
     out = np.empty(n)
-    fn(A.indptr, A.indices, A.data, w, d, y, out)
+    fn(A.indptr, A.indices, None if unit else A.data, w, d, y, out)
     return out
+
+
+def unit_values(A) -> bool:
+    """Whether every stored value of the sparse matrix A is 1 (then
+    `coupling` may skip reading them)."""
+    return bool(A.data.dtype == np.float64 and np.all(A.data == 1.0))
 
 
 def _vector(v, size):
