@@ -30,7 +30,8 @@ from . import algebra as _algebra
 from .checks import _is_discrete, check_delays, set_labels
 from .declarations import (_check_shared, _check_state_blocks,
                            _check_state_map)
-from .join import CHANNEL_IN, CHANNEL_OUT, _channel_labels
+from .join import (CHANNEL_IN, CHANNEL_OUT, ChannelNamedCore,
+                   _channel_labels)
 from .refusals import (PythonControlHooks,
                        refuse_python_control as _refuse_python_control)
 from .timing import channel_list, split_channel_delays
@@ -177,10 +178,15 @@ class DelaySystem(PythonControlHooks, ct.InputOutputSystem):
                 "last len(delays) inputs/outputs of the core are the "
                 "channel signals w and z, so it needs at least that many")
         nu, ny = core.ninputs - nd, core.noutputs - nd
-        w_names = _channel_labels(CHANNEL_IN, nd)
-        z_names = _channel_labels(CHANNEL_OUT, nd)
-        rename = (core.input_labels[nu:] != w_names
-                  or core.output_labels[ny:] != z_names)
+        # (a core whose channel names are deferred keeps them so)
+        std = core.standard_channels(nd) if isinstance(
+            core, ChannelNamedCore) else None
+        rename = False
+        if std is None:
+            w_names = _channel_labels(CHANNEL_IN, nd)
+            z_names = _channel_labels(CHANNEL_OUT, nd)
+            rename = (core.input_labels[nu:] != w_names
+                      or core.output_labels[ny:] != z_names)
         if rename or (name is not None and name != core.name):
             core = copy.deepcopy(core)
             if name is not None:
@@ -211,8 +217,9 @@ class DelaySystem(PythonControlHooks, ct.InputOutputSystem):
         self._linear_core = bool(linear_core)
         super().__init__(name=core.name, inputs=0, outputs=0, states=0,
                          dt=dt)
-        set_labels(self, core.input_labels[:nu], core.output_labels[:ny],
-                   core.state_labels)
+        ext_in, ext_out = std if std is not None else (
+            core.input_labels[:nu], core.output_labels[:ny])
+        set_labels(self, ext_in, ext_out, core.state_labels)
 
     # -- read-only structure -------------------------------------------------
     @property

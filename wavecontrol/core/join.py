@@ -48,6 +48,68 @@ def _labels_kept(base: str, n: int, start: int) -> tuple[str, ...]:
     return tuple([f"{base}[{k}]" for k in range(start, start + n)])
 
 
+class ChannelNamedCore(ct.NonlinearIOSystem):
+    """A `control.nlsys` core whose inputs are its external inputs and then
+    the channel signals ``w$[k]``, its outputs its external outputs and
+    then ``z$[k]``, named when first asked for.
+
+    A large network's core has 10^5 to 10^6 channel signals; building
+    python-control's name dictionaries for them takes most of the
+    network's build, and nothing on the way to a simulation reads them
+    (`DelaySystem` asks `standard_channels` instead).  Any access to
+    ``input_index`` / ``output_index`` (and so to every python-control
+    function that uses names) builds them first, and setting them drops the
+    deferred names; a copy keeps them deferred.
+    """
+
+    def name_signals(self, inputs, outputs, states, nchannels: int) -> None:
+        """The external input and output names (lists of str), the state
+        names, and the number of channels whose names are deferred."""
+        from .checks import set_labels
+        if isinstance(nchannels, bool) or not isinstance(
+                nchannels, (int, np.integer)) or nchannels < 0:
+            raise ValueError(f"nchannels must be a whole number >= 0; got "
+                             f"{nchannels!r}")
+        nd = int(nchannels)
+        inputs, outputs = list(inputs), list(outputs)
+        set_labels(self, inputs, outputs, states)
+        d = self.__dict__
+        d["_deferred_input"] = (inputs, CHANNEL_IN, nd)
+        d["_deferred_output"] = (outputs, CHANNEL_OUT, nd)
+        self.ninputs = len(inputs) + nd
+        self.noutputs = len(outputs) + nd
+
+    def standard_channels(self, nchannels: int):
+        """(external input names, external output names) when the last
+        `nchannels` inputs and outputs carry the deferred channel names,
+        else None."""
+        d = self.__dict__
+        i, o = d.get("_deferred_input"), d.get("_deferred_output")
+        if i is None or o is None or i[2] != nchannels or \
+                o[2] != nchannels:
+            return None
+        return list(i[0]), list(o[0])
+
+    def _index(self, kind: str) -> dict:
+        d = self.__dict__
+        deferred = d.get(f"_deferred_{kind}")
+        if deferred is not None:
+            ext, base, nd = deferred
+            d[f"_{kind}_index"] = dict(zip(ext + _channel_labels(base, nd),
+                                           range(len(ext) + nd)))
+            d[f"_deferred_{kind}"] = None
+        return d.get(f"_{kind}_index", {})
+
+    def _set_index(self, kind: str, value) -> None:
+        self.__dict__[f"_deferred_{kind}"] = None
+        self.__dict__[f"_{kind}_index"] = value
+
+    input_index = property(lambda self: self._index("input"),
+                           lambda self, v: self._set_index("input", v))
+    output_index = property(lambda self: self._index("output"),
+                            lambda self, v: self._set_index("output", v))
+
+
 def lft_parts(sys):
     """``(core, delays)`` of a delayed system (an object with a ``core``
     and ``delays``, as `DelaySystem`), or None for anything else."""

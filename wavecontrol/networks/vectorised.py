@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-import control as ct
 
 from ..core import pcontrol
 from ..sim import kernels
-from ..core.delaysys import (CHANNEL_IN, CHANNEL_OUT, DelaySystem,
-                             _channel_labels, set_labels)
+from ..core.delaysys import DelaySystem
+from ..core.join import ChannelNamedCore
 from .nodes import _NodeGroup
 
 __all__: list[str] = []
@@ -50,11 +49,10 @@ def _vectorised_core(net, mode_gains=None, mode_index=None):
     kw = {} if net.dt is None else {"dt": net.dt}
     # (counts of 0, then the names in one pass: python-control would
     # make up default names for every signal first)
-    core = ct.nlsys(updfcn, outfcn, states=0, inputs=0, outputs=0,
-                    name=net.name, **kw)
-    set_labels(core, _channel_labels(CHANNEL_IN, ch.nch),
-               net.output_labels + _channel_labels(CHANNEL_OUT, ch.nch),
-               net.state_labels)
+    # (the channels' names deferred: made when asked for)
+    core = ChannelNamedCore(updfcn, outfcn, states=0, inputs=0, outputs=0,
+                            name=net.name, **kw)
+    core.name_signals([], net.output_labels, net.state_labels, ch.nch)
     sys = DelaySystem(core, ch.delays_all, **_declarations(net, lay, ch),
                       # linear nodes and no leader systems: the core is
                       # affine (constant or time-function leaders are
