@@ -392,12 +392,11 @@ def test_with_delays_error_paths():
 def _named_pair(nd=4):
     """A core with deferred channel names and python-control's own core
     with the same names given in full."""
-    from wavecontrol.core.join import ChannelNamedCore
+    from wavecontrol.core.join import name_core_deferred
     f = (lambda t, x, u, p: -x)
     g = (lambda t, x, u, p: np.concatenate([x, u[1:1 + nd]]))
-    lazy = ChannelNamedCore(f, g, states=0, inputs=0, outputs=0,
-                            name="lazy")
-    lazy.name_signals(["r"], ["y0", "y1"], ["p", "q"], nd)
+    lazy = ct.nlsys(f, g, states=0, inputs=0, outputs=0, name="lazy")
+    name_core_deferred(lazy, ["r"], ["y0", "y1"], ["p", "q"], nd)
     full = ct.nlsys(f, g, states=["p", "q"],
                     inputs=["r"] + [f"w$[{k}]" for k in range(nd)],
                     outputs=["y0", "y1"] + [f"z$[{k}]" for k in range(nd)],
@@ -407,32 +406,48 @@ def _named_pair(nd=4):
 
 def test_deferred_channel_names_are_python_controls_when_asked_for():
     import copy
+    import pickle
+    from wavecontrol.core.join import DeferredNames, deferred_channels
     lazy, full = _named_pair()
+    assert type(lazy) is ct.NonlinearIOSystem
     assert (lazy.ninputs, lazy.noutputs, lazy.nstates) == (5, 6, 2)
-    assert lazy.standard_channels(4) == (["r"], ["y0", "y1"])
-    assert lazy.standard_channels(3) is None
+    assert deferred_channels(lazy, 4) == (["r"], ["y0", "y1"])
+    assert deferred_channels(lazy, 3) is None
+    assert deferred_channels(full, 4) is None
     # a DelaySystem around it keeps the names deferred, and names its own
-    # signals as around the fully named core
+    # signals as around the fully named core; so do copies
     a = wc.DelaySystem(lazy, [0.5, 1.0, 1.5, 2.0])
     b = wc.DelaySystem(full, [0.5, 1.0, 1.5, 2.0])
-    assert a.core.standard_channels(4) is not None
+    assert deferred_channels(a.core, 4) is not None
     for kind in ("input", "output", "state"):
         assert getattr(a, f"{kind}_labels") == getattr(b, f"{kind}_labels")
     twin = copy.deepcopy(lazy)
-    assert twin.standard_channels(4) is not None
-    # asked for: python-control's dictionaries, and its lookups
+    assert deferred_channels(twin, 4) is not None
+    # read: python-control's dictionaries, and its lookups
     for core in (lazy, twin):
         for kind in ("input", "output", "state"):
             assert getattr(core, f"{kind}_index") == \
                 getattr(full, f"{kind}_index")
         assert core.find_input("w$[2]") == 3
         assert core.find_outputs("z$[1:3]") == [3, 4]
-        assert core.standard_channels(4) is None       # made now
+        assert deferred_channels(core, 4) is None          # filled now
+    # every kind of read fills it first
+    reads = [len, list, dict, lambda d: "w$[3]" in d, lambda d: d["w$[0]"],
+             lambda d: d.get("r"), lambda d: list(d.items()), repr,
+             lambda d: d == {}, lambda d: d.copy(), lambda d: {**d},
+             lambda d: pickle.loads(pickle.dumps(d))]
+    ref = full.input_index
+    for read in reads:
+        got = read(DeferredNames(["r"], "w$", 4))
+        assert got == read(dict(ref)), read
+    d = DeferredNames(["r"], "w$", 4)
+    d["extra"] = 9
+    assert dict(d) == {**ref, "extra": 9}
     # set: the given names replace the deferred ones
     lazy, _ = _named_pair()
     lazy.set_inputs(["a", "b", "c", "d", "e"])
     assert lazy.input_labels == ["a", "b", "c", "d", "e"]
-    assert lazy.standard_channels(4) is None
+    assert deferred_channels(lazy, 4) is None
     # and a DelaySystem renames the channels of a copy, as for any core
     c = wc.DelaySystem(lazy, [1.0] * 4)
     assert c.core.input_labels == ["a"] + [f"w$[{k}]" for k in range(4)]
@@ -441,10 +456,11 @@ def test_deferred_channel_names_are_python_controls_when_asked_for():
 
 
 def test_deferred_channel_names_refuse_bad_input():
+    from wavecontrol.core.join import name_core_deferred
     lazy, _ = _named_pair()
     for bad in (-1, 2.5, True, "3"):
         with pytest.raises(ValueError, match="nchannels must be a whole "
                                              "number >= 0"):
-            lazy.name_signals([], [], [], bad)
+            name_core_deferred(lazy, [], [], [], bad)
     with pytest.raises(ValueError, match="'a.b'"):
-        lazy.name_signals(["a.b"], [], [], 2)
+        name_core_deferred(lazy, ["a.b"], [], [], 2)

@@ -30,8 +30,8 @@ from . import algebra as _algebra
 from .checks import _is_discrete, check_delays, set_labels
 from .declarations import (_check_shared, _check_state_blocks,
                            _check_state_map)
-from .join import (CHANNEL_IN, CHANNEL_OUT, ChannelNamedCore,
-                   _channel_labels)
+from .join import (CHANNEL_IN, CHANNEL_OUT, _channel_labels,
+                   deferred_channels)
 from .refusals import (PythonControlHooks,
                        refuse_python_control as _refuse_python_control)
 from .timing import channel_list, split_channel_delays
@@ -179,8 +179,7 @@ class DelaySystem(PythonControlHooks, ct.InputOutputSystem):
                 "channel signals w and z, so it needs at least that many")
         nu, ny = core.ninputs - nd, core.noutputs - nd
         # (a core whose channel names are deferred keeps them so)
-        std = core.standard_channels(nd) if isinstance(
-            core, ChannelNamedCore) else None
+        std = deferred_channels(core, nd)
         rename = False
         if std is None:
             w_names = _channel_labels(CHANNEL_IN, nd)

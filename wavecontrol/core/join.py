@@ -48,66 +48,102 @@ def _labels_kept(base: str, n: int, start: int) -> tuple[str, ...]:
     return tuple([f"{base}[{k}]" for k in range(start, start + n)])
 
 
-class ChannelNamedCore(ct.NonlinearIOSystem):
-    """A `control.nlsys` core whose inputs are its external inputs and then
-    the channel signals ``w$[k]``, its outputs its external outputs and
-    then ``z$[k]``, named when first asked for.
+class DeferredNames(dict):
+    """python-control's name -> index dictionary of a core's inputs or
+    outputs, ``external names + [base[0], ..., base[n - 1]]``, filled when
+    first read.
 
-    A large network's core has 10^5 to 10^6 channel signals; building
-    python-control's name dictionaries for them takes most of the
-    network's build, and nothing on the way to a simulation reads them
-    (`DelaySystem` asks `standard_channels` instead).  Any access to
-    ``input_index`` / ``output_index`` (and so to every python-control
-    function that uses names) builds them first, and setting them drops the
-    deferred names; a copy keeps them deferred.
+    A large network's core has 10^5 to 10^6 channel signals; making their
+    names and dictionaries took most of the network's build, and nothing
+    on the way to a simulation reads them (`DelaySystem` asks
+    `deferred_channels` instead).  Every dict operation fills it first, so
+    python-control and any other reader see the plain dictionary; a deep
+    copy of a core keeps it deferred.
     """
 
-    def name_signals(self, inputs, outputs, states, nchannels: int) -> None:
-        """The external input and output names (lists of str), the state
-        names, and the number of channels whose names are deferred."""
-        from .checks import set_labels
-        if isinstance(nchannels, bool) or not isinstance(
-                nchannels, (int, np.integer)) or nchannels < 0:
-            raise ValueError(f"nchannels must be a whole number >= 0; got "
-                             f"{nchannels!r}")
-        nd = int(nchannels)
-        inputs, outputs = list(inputs), list(outputs)
-        set_labels(self, inputs, outputs, states)
-        d = self.__dict__
-        d["_deferred_input"] = (inputs, CHANNEL_IN, nd)
-        d["_deferred_output"] = (outputs, CHANNEL_OUT, nd)
-        self.ninputs = len(inputs) + nd
-        self.noutputs = len(outputs) + nd
+    __slots__ = ("_spec",)
 
-    def standard_channels(self, nchannels: int):
-        """(external input names, external output names) when the last
-        `nchannels` inputs and outputs carry the deferred channel names,
-        else None."""
-        d = self.__dict__
-        i, o = d.get("_deferred_input"), d.get("_deferred_output")
-        if i is None or o is None or i[2] != nchannels or \
-                o[2] != nchannels:
+    def __init__(self, external=(), base: str | None = None, n: int = 0):
+        super().__init__()
+        self._spec: tuple | None = None if base is None else (
+            list(external), base, int(n))
+
+    def _filled(self) -> dict:
+        spec = self._spec
+        if spec is not None:
+            self._spec = None
+            ext, base, n = spec
+            dict.update(self, zip(ext + _channel_labels(base, n),
+                                  range(len(ext) + n)))
+        return self
+
+    def deferred(self, base: str, n: int) -> list | None:
+        """The external names while the last `n` names are still the
+        deferred ``base[k]``, else None."""
+        spec = self._spec
+        if spec is None or spec[1:] != (base, n):
             return None
-        return list(i[0]), list(o[0])
+        return list(spec[0])
 
-    def _index(self, kind: str) -> dict:
-        d = self.__dict__
-        deferred = d.get(f"_deferred_{kind}")
-        if deferred is not None:
-            ext, base, nd = deferred
-            d[f"_{kind}_index"] = dict(zip(ext + _channel_labels(base, nd),
-                                           range(len(ext) + nd)))
-            d[f"_deferred_{kind}"] = None
-        return d.get(f"_{kind}_index", {})
+    def __deepcopy__(self, memo):
+        spec = self._spec
+        if spec is not None:
+            return DeferredNames(*spec)
+        return copy.deepcopy(dict(self), memo)
 
-    def _set_index(self, kind: str, value) -> None:
-        self.__dict__[f"_deferred_{kind}"] = None
-        self.__dict__[f"_{kind}_index"] = value
+    def __reduce_ex__(self, protocol):
+        return dict, (dict(self._filled()),)
 
-    input_index = property(lambda self: self._index("input"),
-                           lambda self, v: self._set_index("input", v))
-    output_index = property(lambda self: self._index("output"),
-                            lambda self, v: self._set_index("output", v))
+
+def _filling(name):
+    method = getattr(dict, name)
+
+    def filled(self, *args, **kwargs):
+        return method(self._filled(), *args, **kwargs)
+    filled.__name__ = name
+    filled.__doc__ = method.__doc__
+    return filled
+
+
+for _name in ("__getitem__", "__setitem__", "__delitem__", "__contains__",
+              "__iter__", "__reversed__", "__len__", "__eq__", "__ne__",
+              "__repr__", "__or__", "__ror__", "__ior__", "__sizeof__",
+              "get", "keys", "values", "items", "copy", "pop", "popitem",
+              "setdefault", "update", "clear"):
+    setattr(DeferredNames, _name, _filling(_name))
+del _name
+
+
+def name_core_deferred(core, inputs, outputs, states, nchannels: int
+                       ) -> None:
+    """Name `core`'s signals: its external inputs and outputs (lists of
+    str) and its states, then `nchannels` channel signals ``w$[k]`` in and
+    ``z$[k]`` out whose names are deferred (`DeferredNames`)."""
+    from .checks import set_labels
+    if isinstance(nchannels, bool) or not isinstance(
+            nchannels, (int, np.integer)) or nchannels < 0:
+        raise ValueError(f"nchannels must be a whole number >= 0; got "
+                         f"{nchannels!r}")
+    nd = int(nchannels)
+    inputs, outputs = list(inputs), list(outputs)
+    set_labels(core, inputs, outputs, states)
+    core.input_index = DeferredNames(inputs, CHANNEL_IN, nd)
+    core.output_index = DeferredNames(outputs, CHANNEL_OUT, nd)
+    core.ninputs = len(inputs) + nd
+    core.noutputs = len(outputs) + nd
+
+
+def deferred_channels(core, nchannels: int):
+    """(external input names, external output names) of a core whose last
+    `nchannels` inputs and outputs still carry deferred channel names (see
+    `name_core_deferred`), else None."""
+    i, o = getattr(core, "input_index", None), getattr(
+        core, "output_index", None)
+    if not (isinstance(i, DeferredNames) and isinstance(o, DeferredNames)):
+        return None
+    ext_in = i.deferred(CHANNEL_IN, nchannels)
+    ext_out = o.deferred(CHANNEL_OUT, nchannels)
+    return None if ext_in is None or ext_out is None else (ext_in, ext_out)
 
 
 def lft_parts(sys):

@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+import control as ct
 
 from ..core import pcontrol
 from ..sim import kernels
 from ..core.delaysys import DelaySystem
-from ..core.join import ChannelNamedCore
+from ..core.join import name_core_deferred
 from .nodes import _NodeGroup
 
 __all__: list[str] = []
@@ -50,9 +51,10 @@ def _vectorised_core(net, mode_gains=None, mode_index=None):
     # (counts of 0, then the names in one pass: python-control would
     # make up default names for every signal first)
     # (the channels' names deferred: made when asked for)
-    core = ChannelNamedCore(updfcn, outfcn, states=0, inputs=0, outputs=0,
-                            name=net.name, **kw)
-    core.name_signals([], net.output_labels, net.state_labels, ch.nch)
+    core = ct.nlsys(updfcn, outfcn, states=0, inputs=0, outputs=0,
+                    name=net.name, **kw)
+    name_core_deferred(core, [], net.output_labels, net.state_labels,
+                       ch.nch)
     sys = DelaySystem(core, ch.delays_all, **_declarations(net, lay, ch),
                       # linear nodes and no leader systems: the core is
                       # affine (constant or time-function leaders are
