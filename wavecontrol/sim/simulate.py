@@ -306,8 +306,9 @@ def simulate(sys: Any, timepts: ArrayLike | None = None, inputs: Any = 0,
     delay are kept within it, where the iteration would cost more than it
     saves; when the iteration fails again at a length the step control
     grew back to, later steps stay below 3/4 of that length (a bound
-    relaxed by 1% per accepted step).  With steps longer than a delay, 'radau5' reads from its
-    collocation polynomial, whose order is 3 ('dopri5' keeps order 5).
+    relaxed by 1% per accepted step).  With steps longer than a delay,
+    'radau5' reads from its collocation polynomial, whose order is 3
+    ('dopri5' keeps order 5).
     Stiff cores need the implicit 'radau5' (or 'auto').  Discrete-time
     systems are stepped exactly with integer sample delays.  A run whose
     step limits alone (max_step, fixed_step, a tiny delay in a neutral
