@@ -66,6 +66,26 @@ def _schur_forms(A):
     return out
 
 
+def _balancing(A):
+    """The scalings of a stack of square real matrices, as
+    ``scipy.linalg.matrix_balance(a, permute=False, separate=True)``
+    gives each (the same LAPACK routine, ``gebal`` without permutation,
+    called directly: the wrapper costs more than the balancing of a small
+    matrix); 1 for a matrix with non-finite entries (left unbalanced)."""
+    A = np.asarray(A, dtype=float)
+    P, n = A.shape[0], A.shape[1]
+    sc = np.ones((P, n))
+    if not (P and n):
+        return sc
+    gebal, = sla.get_lapack_funcs(("gebal",), (A[0],))
+    for p in np.flatnonzero(np.all(np.isfinite(A), axis=(1, 2))).tolist():
+        _, lo, hi, ps, info = gebal(A[p], scale=1, permute=0)
+        if info < 0 or lo != 0 or hi != n - 1:     # as matrix_balance does
+            ps = sla.matrix_balance(A[p], permute=False, separate=True)[1][0]
+        sc[p] = ps
+    return sc
+
+
 class _SchurR:
     """R(s) of a stack of delay-free SISO systems ``(A, B, C, D)``.
 
@@ -84,17 +104,14 @@ class _SchurR:
             # the Schur form's backward error is eps |A|, which a badly
             # scaled realisation (a pole at 1e8 beside poles at 1) makes
             # large against the slow poles
-            sc = np.ones((P, n))
-            Ab = np.array(A, dtype=float, copy=True)
-            for p in range(P):
-                if np.all(np.isfinite(A[p])):
-                    sc[p] = sla.matrix_balance(A[p], permute=False,
-                                               separate=True)[1][0]
-                    Ab[p] = A[p] / sc[p][:, None] * sc[p][None, :]
+            sc = _balancing(A)
+            Ab = np.asarray(A, dtype=float) / sc[:, :, None] * \
+                sc[:, None, :]
+            Bs, Cs = B[:, :, 0] / sc, C[:, 0, :] * sc
             for p, (T, Q) in enumerate(_schur_forms(Ab)):
                 self.T[p] = T
-                self.b[p] = Q.conj().T @ (B[p][:, 0] / sc[p])
-                self.c[p] = (C[p][0] * sc[p]) @ Q
+                self.b[p] = Q.conj().T @ Bs[p]
+                self.c[p] = Cs[p] @ Q
         self.d = D[:, 0, 0].astype(complex)
 
     def __call__(self, rows, s):
