@@ -28,7 +28,7 @@ from .delay_free import _delay_free_R, _fold_stack
 from .frequency import _feature_values
 from .loop_margin import (_all_margins, _margins_from, _python_control_choice,
                           _sensitivity_brackets, allmargin, stability_margins)
-from .loop_verdict import (_delay_count_at, _feedthrough_stack,
+from .loop_verdict import (_delay_counts, _feedthrough_stack,
                            _searched_verdict, _zero_delay_roots_stack)
 from .stacked import _transfer_stack
 
@@ -225,22 +225,22 @@ def _verdicts(fb, budget, func, idx):
     position p of `fb`): the delay argument from R evaluated for all at
     once, else the root search of `allmargin`."""
     wcs = [w[w > 0] for w in fb.wgc]
-    lo = fb.values_at([w * (1 - 1e-7) for w in wcs])
-    hi = fb.values_at([w * (1 + 1e-7) for w in wcs])
-    Rc = fb.values_at(wcs)
-    d = _feedthrough_stack(fb.mats)
-    ev = _zero_delay_roots_stack(fb.mats)
-    out = []
+    lo = np.concatenate(fb.values_at([w * (1 - 1e-7) for w in wcs]))
+    hi = np.concatenate(fb.values_at([w * (1 + 1e-7) for w in wcs]))
+    rows = np.repeat(np.arange(fb.P), [w.size for w in wcs])
+    ev, ok = _zero_delay_roots_stack(fb.mats)
+    out = _delay_counts(
+        fb.T, rows, np.concatenate(wcs),
+        np.stack([np.abs(lo), np.abs(hi)], axis=1),
+        np.concatenate(fb.values_at(wcs)), _feedthrough_stack(fb.mats), ev,
+        ok)
     for p in range(fb.P):
-        r = np.stack([np.abs(lo[p]), np.abs(hi[p])], axis=1)
-        try:
-            v = _delay_count_at(T=float(fb.T[p]), wcs=wcs[p], r=r, Rc=Rc[p],
-                                d=d[p], ev=ev[p])
-            if v is None:
-                v = _searched_verdict(fb.lfts[p], budget.rest())
-        except ValueError as err:
-            raise ValueError(f"{func}: systems[{idx[p]}]: {err}") from None
-        out.append(v)
+        if out[p] is None and not fb.many[p]:
+            try:
+                out[p] = _searched_verdict(fb.lfts[p], budget.rest())
+            except ValueError as err:
+                raise ValueError(f"{func}: systems[{idx[p]}]: {err}") \
+                    from None
     return out
 
 

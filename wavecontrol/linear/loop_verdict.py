@@ -51,7 +51,8 @@ class _Verdict:
 
 def _zero_delay_roots(lft):
     """Eigenvalues of the delay-free closed loop, or None if ill-posed."""
-    return _zero_delay_roots_stack(lft.stack_mats())[0]
+    ev, ok = _zero_delay_roots_stack(lft.stack_mats())
+    return ev[0] if ok[0] else None
 
 
 def _zero_delay_roots_stack(mats):
@@ -60,7 +61,8 @@ def _zero_delay_roots_stack(mats):
     channel at zero delay folded in (as `_feedback_lft` and
     `fold_zero_delays` do: ill-posed when ``cond(I + D11) > 1e12`` or the
     folded channels form a singular algebraic loop); a list of eigenvalue
-    arrays, None for an ill-posed member."""
+    arrays ``(P, n)`` and the mask of the well-posed members (the
+    eigenvalues of the others are meaningless)."""
     A, B1, B2, C1, C2, D11, D12, D21, D22 = mats
     P, n, m, ny = A.shape[0], A.shape[1], B2.shape[2], D11.shape[1]
     Mf = np.eye(ny) + D11
@@ -73,7 +75,7 @@ def _zero_delay_roots_stack(mats):
         np.zeros((P, m, 0)), D22 + D21 @ K @ D12))
     ok &= folded
     ev = np.linalg.eigvals(Acl) if n else np.zeros((P, 0), complex)
-    return [e if k else None for e, k in zip(ev, ok)]
+    return ev, ok
 
 
 def _feedthrough(lft):
@@ -101,23 +103,26 @@ def _feedthrough_one(D11, D12, D21, M):
         return complex(np.inf)
 
 
-def _crossing_count(r, Rc, T, wc):
-    """2 sign_c N_c(T) of one gain crossover, or (None, why), from ``r``,
-    ``|R|`` at ``wc (1 -+ 1e-7)``, and ``Rc = R(j wc)``."""
-    if not np.all(np.isfinite(r)) or r[0] == r[1]:
-        return None, (f"|L| is tangent to 1 at the gain crossover {wc:.6g} "
-                      "rad/s (crossing direction undetermined)")
-    sign = 1 if r[1] < r[0] else -1
-    theta = float(np.remainder(np.angle(Rc) + np.pi, 2 * np.pi))
+def _crossing_counts(r, Rc, T, wc):
+    """2 sign_c N_c(T) of gain crossovers (arrays, one entry each) from
+    ``r (N, 2)``, ``|R|`` at ``wc (1 -+ 1e-7)``, ``Rc = R(j wc)`` and the
+    loop delays ``T``; with a status each: 0 counted, 1 tangent (``|L|``
+    tangent to 1: the crossing direction is undetermined), 2 a critical
+    delay (a root on the imaginary axis)."""
+    sign = np.where(r[:, 1] < r[:, 0], 1, -1)
+    theta = np.remainder(np.angle(Rc) + np.pi, 2 * np.pi)
     x = (T * wc - theta) / (2 * np.pi)
-    if x < 0:
-        return 0, ""
+    # (a non-finite R at the crossover leaves the direction undetermined)
+    tangent = ~np.all(np.isfinite(r), axis=1) | (r[:, 0] == r[:, 1]) | \
+        ~np.isfinite(x)
     # x is known to ~ eps |x| (the rounding of w_c T)
-    if abs(x - np.round(x)) <= 1e-9 + 4e-16 * abs(x):
-        return None, (f"T = {T:.10g} is a critical delay of the gain "
-                      f"crossover {wc:.6g} rad/s: a root on the imaginary "
-                      "axis (marginal)")
-    return 2 * sign * (int(np.floor(x)) + 1), ""
+    with np.errstate(invalid="ignore"):
+        critical = (x >= 0) & (np.abs(x - np.round(x)) <=
+                               1e-9 + 4e-16 * np.abs(x))
+        n = np.where(x < 0, 0.0, np.floor(x) + 1)
+    k = 2 * sign * np.where(tangent, 0, n).astype(np.int64)
+    status = np.where(tangent, 1, np.where(critical, 2, 0))
+    return k, status
 
 
 def _crossing_values(R_of_w, wcs):
@@ -143,26 +148,52 @@ def _delay_count_at(*, T, wcs, r, Rc, d, ev) -> Optional[_Verdict]:
     band, `_crossing_values` there, the feedthrough `d` of R and the
     roots `ev` of the delay-free closed loop (None: ill-posed), all
     evaluated by the caller."""
+    ok = np.array([ev is not None])
+    ev = np.zeros((1, 0), complex) if ev is None else np.asarray(ev)[None]
+    return _delay_counts(np.array([float(T)]), np.zeros(wcs.size, int),
+                         wcs, r, Rc, np.array([d]), ev, ok)[0]
+
+
+def _delay_counts(T, rows, wcs, r, Rc, d, ev, ok) -> list:
+    """`_delay_count_at` of P loops at once: their delays ``T (P,)``, the
+    positive gain crossovers `wcs` of all of them (member `rows`, in
+    order of frequency within a member) with `_crossing_values` there
+    (``r``, ``Rc``), the feedthroughs ``d (P,)``, and the delay-free
+    closed loops' roots ``ev (P, n)``, where ``ok`` (the others are
+    ill-posed).  A list of P verdicts, None where the count does not
+    apply."""
     method = "delay argument at the gain crossovers (count, no root search)"
-    if not abs(d) < 1 - 1e-9:
-        return None
-    if ev is None:
-        return None
-    tol = 1e-9 * np.maximum(1.0, np.abs(ev))
-    if np.any(np.abs(ev.real) <= tol):
-        return _Verdict(False, None, np.nan, method, "the delay-free closed "
-                        "loop has a root on the imaginary axis")
-    Z = int(np.sum(ev.real > 0))
-    for wc, rk, Rk in zip(wcs, r, Rc):
-        k, why = _crossing_count(rk, Rk, T, wc)
-        if k is None:
-            if "marginal" in why:
-                return _Verdict(False, None, np.nan, method, why)
-            return None
-        Z += k
-    if Z < 0:
-        return None              # a crossover was missed: do not guess
-    return _Verdict(Z == 0, Z, np.nan, method, "")
+    P = T.size
+    k, status = _crossing_counts(r, Rc, T[rows], wcs)
+    # the first crossover per member that stops the count (in order)
+    first = np.full(P, -1)
+    stop = np.flatnonzero(status != 0)
+    members, at = np.unique(rows[stop], return_index=True)
+    first[members] = stop[at]
+    with np.errstate(invalid="ignore"):
+        tol = 1e-9 * np.maximum(1.0, np.abs(ev))
+        on_axis = np.any(np.abs(ev.real) <= tol, axis=1)
+    Z = np.sum(ev.real > 0, axis=1) + np.bincount(
+        rows, weights=k, minlength=P).astype(np.int64)
+    applies = (np.abs(d) < 1 - 1e-9) & ok
+    out: list = []
+    for p in range(P):
+        v = None
+        if not applies[p]:
+            pass
+        elif on_axis[p]:
+            v = _Verdict(False, None, np.nan, method, "the delay-free closed "
+                         "loop has a root on the imaginary axis")
+        elif first[p] >= 0:
+            if status[first[p]] == 2:
+                v = _Verdict(False, None, np.nan, method, (
+                    f"T = {float(T[p]):.10g} is a critical delay of the gain "
+                    f"crossover {wcs[first[p]]:.6g} rad/s: a root on the "
+                    "imaginary axis (marginal)"))
+        elif Z[p] >= 0:     # Z < 0: a crossover was missed: do not guess
+            v = _Verdict(bool(Z[p] == 0), int(Z[p]), np.nan, method, "")
+        out.append(v)
+    return out
 
 
 def _count_verdict(sys, timeout) -> Optional[_Verdict]:
