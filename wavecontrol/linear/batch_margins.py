@@ -14,6 +14,8 @@ Members outside that path are computed by the single-system functions.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .batch_members import (BatchList, _Budget, _Group, _groups, _mark,
@@ -103,7 +105,6 @@ class _FactorBatch:
             self.R_rows(rows_all[rows], w)))
         self.grid, self.size = _log_grids(self.lim, ev.astype(complex))
         self.Rg = self.R_rows(rows_all, self.grid)
-        self.Lg = _delay_factor_L(self.Rg, self.grid, self.T[:, None])
 
     def gain_crossovers(self):
         """`_gain_crossovers` of every member (lists of frequencies)."""
@@ -247,7 +248,7 @@ def _verdicts(fb, budget, func, idx):
 def _stability_tuples(fb):
     """`stability_margins` of every member from the batch's crossovers:
     the candidates of `_sensitivity_minima`, refined all at once."""
-    d = np.abs(1 + fb.Lg)
+    d = np.abs(1 + _delay_factor_L(fb.Rg, fb.grid, fb.T[:, None]))
     d[~np.isfinite(d)] = np.inf
     pts, rows, A, B = [], [], [], []
     for p in range(fb.P):
@@ -311,7 +312,9 @@ def _vectorised(systems, lfts, fb, idx, kind, budget, func):
         for p in keep:
             res[idx[p]] = _all_margins(
                 systems[idx[p]], lfts[idx[p]], fb.cr[p], fb.margins[p],
-                vs[p], L_grid=fb.Lg[p, :fb.size[p]])
+                vs[p], L_grid=functools.partial(
+                    _delay_factor_L, fb.Rg[p, :fb.size[p]].copy(),
+                    fb.grid[p, :fb.size[p]], fb.T[p]))
     else:
         tup = _stability_tuples(fb)
         for p in keep:

@@ -474,7 +474,12 @@ def _single_delay(totals):
 
 def _delay_factor_L(R, w, T):
     """``L = R e^{-j w T}`` at `w` (R at w = 0)."""
-    x = np.remainder(w * T, 2 * np.pi)
+    wT = w * T
+    # the remainder mod 2 pi; `numpy.fmod` is the same for w T >= 0 (bit
+    # for bit) and costs half as much
+    x = np.fmod(wT, 2 * np.pi)
+    if np.any(np.signbit(x)):
+        x = np.remainder(wT, 2 * np.pi)
     e = np.empty(np.broadcast_shapes(np.shape(R), np.shape(x)), complex)
     e.real = np.cos(x)
     e.imag = -np.sin(x)

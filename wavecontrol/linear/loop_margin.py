@@ -370,20 +370,22 @@ def allmargin(L: Any, *, omega_limits: ArrayLike | None = None,
 
 def _all_margins(L, lft, cr, margins, v, L_grid=None) -> AllMargins:
     """The `AllMargins` of loop `L` from its crossovers, margins and
-    verdict; `L_grid` is L on ``cr.grid`` when the caller has it."""
+    verdict; `L_grid`, when the caller has it, is a picklable function
+    giving L on ``cr.grid`` (called when the response is first needed:
+    a batch of loops need not evaluate it for every member)."""
     gm, pm, dm = margins
     if cr.grid.size <= 20000:
         grid = cr.grid
-        Lg = cr.L_of_w(grid) if L_grid is None else L_grid
+        L_on = functools.partial(np.asarray, cr.L_of_w(grid)) \
+            if L_grid is None else L_grid
     else:
         grid = np.unique(np.concatenate([cr.grid[::cr.grid.size // 20000 + 1],
                                          cr.wpc[cr.wpc > 0], cr.wgc]))
-        Lg = cr.L_of_w(grid)
+        L_on = functools.partial(np.asarray, cr.L_of_w(grid))
     # built when plotted (a python-control object costs more than the
     # margins of a small loop)
-    resp = functools.partial(
-        ct.FrequencyResponseData, np.array(Lg)[None, None, :], grid,
-        dt=lft.dt if lft.dt else 0, name=getattr(L, "name", None))
+    resp = functools.partial(_loop_response, L_on, grid,
+                             lft.dt if lft.dt else 0, getattr(L, "name", None))
     reason = "; ".join(r for r in (cr.reason, v.reason) if r)
     return AllMargins(
         gain_margins=gm, gm_frequencies=cr.wpc, phase_margins=pm,
@@ -394,6 +396,13 @@ def _all_margins(L, lft, cr, margins, v, L_grid=None) -> AllMargins:
         n_unstable=v.n_unstable, stability_method=v.method,
         complete=cr.complete and v.stable is not None, reason=reason,
         _response=resp)
+
+
+def _loop_response(L_on, grid, dt, name):
+    """The `FrequencyResponseData` of a loop from ``L_on()``, L on
+    `grid` (the response `AllMargins.plot` draws)."""
+    return ct.FrequencyResponseData(np.array(L_on())[None, None, :], grid,
+                                    dt=dt, name=name)
 
 
 def _sensitivity_minima(cr):
