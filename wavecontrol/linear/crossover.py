@@ -360,7 +360,7 @@ class _Levels:
     def __init__(self, R_of_w, T, grid, Rg):
         self.R_of_w, self.T, self.grid = R_of_w, T, grid
         self.Rg = Rg
-        self.argR = np.unwrap(np.angle(Rg))
+        self.argR = _unwrap(np.angle(Rg))
         self.psi = (self.argR - grid * T + np.pi) / (2 * np.pi)
         fl = np.floor(self.psi)
         self.per_cell = np.abs(np.diff(fl)).astype(np.int64)
@@ -390,6 +390,24 @@ class _Levels:
             return _level_residual(self.argR[cells[sel]], self.Rg[cells[sel]],
                                    self.R_of_w(w), w, self.T, n[sel])
         return _bracketed_roots(g, self.grid[cells], self.grid[cells + 1])
+
+
+def _unwrap(p):
+    """`numpy.unwrap` along the last axis (period 2 pi), bit for bit, with
+    the wrapping remainder taken only at the steps of at least pi (the
+    others are not corrected: on a grid that resolves the phase, nearly
+    all of them)."""
+    dd = np.diff(p, axis=-1)
+    big = np.flatnonzero(~(np.abs(dd) < np.pi))     # NaN steps included
+    ph_correct = np.zeros_like(dd)
+    if big.size:
+        d = dd.reshape(-1)[big]
+        ddmod = np.mod(d + np.pi, 2 * np.pi) - np.pi
+        ddmod[(ddmod == -np.pi) & (d > 0)] = np.pi
+        ph_correct.reshape(-1)[big] = ddmod - d
+    up = np.array(p, dtype=float, copy=True)
+    up[..., 1:] = p[..., 1:] + ph_correct.cumsum(axis=-1)
+    return up
 
 
 def _level_residual(argRa, Ra, Rw, w, T, n):
