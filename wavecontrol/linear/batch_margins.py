@@ -165,27 +165,23 @@ class _FactorBatch:
             rows, values = rows[new], values[new]
         return _pieces(values, np.bincount(rows, minlength=self.P))
 
-    def values_at(self, lists, L=False):
-        """R (or L, with `L`) at the frequencies of per-member `lists`,
-        split alike."""
-        sizes = [x.size for x in lists]
-        rows = np.repeat(np.arange(self.P), sizes)
-        w = np.concatenate(lists)
-        R = self.R_at(rows, w) if w.size else np.zeros(0, complex)
-        if L:
-            R = _delay_factor_L(R, w, self.T[rows])
-        return _pieces(R, sizes)
+    def R_flat(self, rows, w):
+        """R of members `rows` at one frequency each (`R_at`; empty
+        arrays allowed)."""
+        if not w.size:
+            return np.zeros(0, complex)
+        return self.R_at(rows, w)
 
-    def crossovers(self, p, Rpc):
-        """The `_Crossovers` of member p (as `_factor_search` gives it)."""
+    def crossovers(self, p):
+        """The `_Crossovers` of member p, as `_factor_search` gives it
+        but without what only the stability margin needs (``sm_points``,
+        ``calm``: `_stability_tuples` takes them from the arrays)."""
         G = self.size[p]
-        pos = self.wpc[p] > 0
         return _Crossovers(
             lim=self.lim[p], grid=self.grid[p, :G], L_of_w=self.L_of(p),
             wpc=self.wpc[p], n_pc=int(self.n_pc[p]), wgc=self.wgc[p],
             at_zero=True, R_of_w=self.R_of(p), T=float(self.T[p]),
-            sm_points=_near_one(self.wpc[p][pos], Rpc[pos]),
-            calm=self.calm[p, :G].copy(), wgc_all=self.wgc[p])
+            wgc_all=self.wgc[p])
 
     def L_of(self, p):
         R_of_w, T = self.R_of(p), float(self.T[p])
@@ -195,26 +191,36 @@ class _FactorBatch:
             return _delay_factor_L(R_of_w(w), w, T)
         return L_of_w
 
-    def search(self):
+    def search(self, kind):
+        """The crossovers and margins of every member; with `kind` 'all'
+        the `_Crossovers` of each (``self.cr``) for its `AllMargins`."""
         self.band_and_grid()
         self.gain_crossovers()
         self.phase_crossovers()
-        self.Rpc = self.values_at(self.wpc)
-        self.calm = _calm(self.psi)
-        self.cr = [self.crossovers(p, self.Rpc[p]) for p in range(self.P)]
-        self.margins = self._margins()
+        self.pc_rows = np.repeat(np.arange(self.P),
+                                 [x.size for x in self.wpc])
+        self.gc_rows = np.repeat(np.arange(self.P),
+                                 [x.size for x in self.wgc])
+        wpc = np.concatenate(self.wpc)
+        self.Rpc = self.R_flat(self.pc_rows, wpc)
+        self._margins(wpc)
+        if kind == "all":
+            self.cr = [self.crossovers(p) for p in range(self.P)]
 
-    def _margins(self):
-        """(gm, pm, dm) of every member (`_margins_from`, all at once)."""
-        wpc, wgc = np.concatenate(self.wpc), np.concatenate(self.wgc)
-        Lpc = _delay_factor_L(np.concatenate(self.Rpc), wpc, np.repeat(
-            self.T, [x.size for x in self.wpc]))
-        Lgc = np.concatenate(self.values_at(self.wgc, L=True))
+    def _margins(self, wpc):
+        """(gm, pm, dm) of every member (`_margins_from`, all at once):
+        flat (``self.gm``, ``self.pm``) and per member
+        (``self.margins``)."""
+        wgc = np.concatenate(self.wgc)
+        Lpc = _delay_factor_L(self.Rpc, wpc, self.T[self.pc_rows])
+        Lgc = _delay_factor_L(self.R_flat(self.gc_rows, wgc), wgc,
+                              self.T[self.gc_rows])
         gm, pm, dm = _margins_from(Lpc, Lgc, wgc, 0)
+        self.gm, self.pm = gm, pm
         npc = [x.size for x in self.wpc]
         ngc = [x.size for x in self.wgc]
-        return list(zip(_pieces(gm, npc), _pieces(pm, ngc),
-                        _pieces(dm, ngc)))
+        self.margins = list(zip(_pieces(gm, npc), _pieces(pm, ngc),
+                                _pieces(dm, ngc)))
 
 
 # ---------------------------------------------------------------------------
@@ -224,17 +230,16 @@ class _FactorBatch:
 def _verdicts(fb, budget, func, idx):
     """The stability verdict of every member (``systems[idx[p]]`` for
     position p of `fb`): the delay argument from R evaluated for all at
-    once, else the root search of `allmargin`."""
-    wcs = [w[w > 0] for w in fb.wgc]
-    lo = np.concatenate(fb.values_at([w * (1 - 1e-7) for w in wcs]))
-    hi = np.concatenate(fb.values_at([w * (1 + 1e-7) for w in wcs]))
-    rows = np.repeat(np.arange(fb.P), [w.size for w in wcs])
+    once, else the root search of `allmargin` (not for the members left
+    to the single path)."""
+    wgc = np.concatenate(fb.wgc)
+    pos = wgc > 0
+    rows, wcs = fb.gc_rows[pos], wgc[pos]
+    r = np.stack([np.abs(fb.R_flat(rows, wcs * (1 - 1e-7))),
+                  np.abs(fb.R_flat(rows, wcs * (1 + 1e-7)))], axis=1)
     ev, ok = _zero_delay_roots_stack(fb.mats)
-    out = _delay_counts(
-        fb.T, rows, np.concatenate(wcs),
-        np.stack([np.abs(lo), np.abs(hi)], axis=1),
-        np.concatenate(fb.values_at(wcs)), _feedthrough_stack(fb.mats), ev,
-        ok)
+    out = _delay_counts(fb.T, rows, wcs, r, fb.R_flat(rows, wcs),
+                        _feedthrough_stack(fb.mats), ev, ok)
     for p in range(fb.P):
         if out[p] is None and not fb.many[p]:
             try:
@@ -245,41 +250,129 @@ def _verdicts(fb, budget, func, idx):
     return out
 
 
+def _first_min(rows, P, *keys):
+    """Per member (`rows` of flat entries, P members) the index of the
+    entry with the smallest ``keys[0]``, ties broken by the next keys,
+    then by position (the first); -1 for a member without entries."""
+    order = np.lexsort((np.arange(rows.size),) + keys[::-1] + (rows,))
+    first = np.full(P, -1)
+    members, at = np.unique(rows[order], return_index=True)
+    first[members] = order[at]
+    return first
+
+
+def _near_one_flat(fb, rows, w, Rw):
+    """`_near_one` of every member from the flat -180 deg crossovers
+    (`rows`, `w`, R there ``Rw``): the flat positions of the (at most 6)
+    positive ones where ``|R|`` is nearest 1; the members whose choice a
+    tie makes (equal distances at the cut) are given by `_near_one`
+    itself (second value: their positions and frequencies)."""
+    pos = np.flatnonzero(w > 0)
+    with np.errstate(divide="ignore"):
+        dist = np.abs(np.log(np.abs(Rw[pos])))
+    order = np.lexsort((dist, rows[pos]))
+    r, dd = rows[pos][order], dist[order]
+    start = np.searchsorted(r, np.arange(fb.P))
+    rank = np.arange(r.size) - start[r]
+    cut = rank == 6
+    tie = np.zeros(fb.P, bool)
+    tie[r[cut]] = dd[cut] == dd[np.flatnonzero(cut) - 1]
+    keep = (rank < 6) & ~tie[r]
+    own = {int(p): _near_one(w[pos][rows[pos] == p], Rw[pos][rows[pos] == p])
+           for p in np.flatnonzero(tie)}
+    return pos[order][keep], own
+
+
 def _stability_tuples(fb):
     """`stability_margins` of every member from the batch's crossovers:
-    the candidates of `_sensitivity_minima`, refined all at once."""
-    d = np.abs(1 + _delay_factor_L(fb.Rg, fb.grid, fb.T[:, None]))
+    the candidates of `_sensitivity_minima` (the grid's local minima of
+    ``|1 + L|`` where the phase is resolved, its smallest point, the
+    minima next to the -180 deg crossovers where ``|R|`` is nearest 1,
+    omega = 0), refined all at once, and the python-control choice made
+    on the arrays of all members (`_python_control_choice`)."""
+    P, grid, size = fb.P, fb.grid, fb.size
+    G = grid.shape[1]
+    d = np.abs(1 + _delay_factor_L(fb.Rg, grid, fb.T[:, None]))
     d[~np.isfinite(d)] = np.inf
-    pts, rows, A, B = [], [], [], []
-    for p in range(fb.P):
-        points, a, b = _sensitivity_brackets(fb.cr[p], d[p, :fb.size[p]])
-        pts.append(points)
-        rows.append(np.full(a.size, p))
-        A.append(a)
-        B.append(b)
-    rows = np.concatenate(rows).astype(int)
+    loc = np.zeros((P, G), dtype=bool)
+    loc[:, 1:-1] = (d[:, 1:-1] < d[:, :-2]) & (d[:, 1:-1] <= d[:, 2:])
+    loc &= (np.arange(G)[None, :] <= (size - 2)[:, None]) & _calm(fb.psi)
+    lr, li = np.nonzero(loc)
+    allr = np.arange(P)
+    k = np.argmin(d, axis=1)
+    kr = np.flatnonzero(np.isfinite(d[allr, k]))
+    kk = k[kr]
+    wpc = np.concatenate(fb.wpc)
+    near, own = _near_one_flat(fb, fb.pc_rows, wpc, fb.Rpc)
+    nr, w = fb.pc_rows[near], wpc[near]
+    for p, pts in own.items():
+        nr = np.concatenate([nr, np.full(len(pts), p)])
+        w = np.concatenate([w, np.array(pts, dtype=float)])
+    h = np.minimum(np.pi / fb.T[nr], 0.5 * w)
+    rows = np.concatenate([lr, kr, nr])
+    A = np.concatenate([grid[lr, li - 1], grid[kr, np.maximum(kk - 1, 0)],
+                        np.maximum(w - h, grid[nr, 0])])
+    B = np.concatenate([grid[lr, li + 1],
+                        grid[kr, np.minimum(kk + 1, size[kr] - 1)],
+                        np.minimum(w + h, grid[nr, size[nr] - 1])])
     R_of = fb.schur.bind(rows) if fb.schur is not None else \
         (lambda s: fb.R_at(rows, s.imag))
     Tr = fb.T[rows]
 
     def f(w, sel):          # `_bounded_minima` passes every bracket
         return np.abs(1 + _delay_factor_L(R_of(1j * w), w, Tr))
-    w, v = _bounded_minima(f, np.concatenate(A), np.concatenate(B))
+    wm, vm = _bounded_minima(f, A, B)
     d0 = np.abs(1 + fb.R0)
-    sizes = [x.size for x in A]
-    w_of, v_of = _pieces(w, sizes), _pieces(v, sizes)
+    zr = np.flatnonzero(np.isfinite(d0))
+    c_rows = np.concatenate([kr, rows, zr])
+    c_w = np.concatenate([grid[kr, kk], wm, np.zeros(zr.size)])
+    c_v = np.concatenate([d[kr, kk], vm, d0[zr]])
+    return _choices(fb, P, (c_rows, c_w, c_v))
+
+
+def _choices(fb, P, cand):
+    """`_python_control_choice` of every member from the flat margins of
+    `fb` and the stability-margin candidates ``(rows, w, |1 + L|)``."""
+    gm, pm = fb.gm, fb.pm
+    wpc, wgc = np.concatenate(fb.wpc), np.concatenate(fb.wgc)
+    fin = np.isfinite(gm)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = np.where(fin & (gm > 0), np.abs(np.log(gm)), np.inf)
+    valid = np.bincount(fb.pc_rows, weights=g < np.inf, minlength=P)
+    any_fin = np.bincount(fb.pc_rows, weights=fin, minlength=P) > 0
+    ig = _first_min(fb.pc_rows, P, g)
+    key = np.abs(pm)
+    key[np.isnan(pm)] = -np.inf             # argmin takes the first nan
+    ip = _first_min(fb.gc_rows, P, key)
+    c_rows, c_w, c_v = cand
+    c_key = np.where(np.isnan(c_v), -np.inf, c_v)
+    ism = _first_min(c_rows, P, c_key, c_w)
+    nan_w = np.bincount(c_rows, weights=np.isnan(c_w), minlength=P) > 0
     out = []
-    for p in range(fb.P):
-        cand = pts[p] + list(zip(w_of[p].tolist(), v_of[p].tolist()))
-        if np.isfinite(d0[p]):
-            cand.append((0.0, float(d0[p])))
-        cand = sorted(cand)
-        wms = np.array([c[0] for c in cand])
-        sm = np.array([c[1] for c in cand])
-        gm, pm, _ = fb.margins[p]
-        out.append(_python_control_choice(gm, pm, sm, fb.wpc[p], fb.wgc[p],
-                                          wms))
+    for p in range(P):
+        if (any_fin[p] and not valid[p]) or nan_w[p]:
+            # an all-nan choice (python-control's error) or candidates
+            # that do not sort: as the single call
+            out.append(_python_control_choice(*_one_member(fb, p, cand)))
+            continue
+        i, j, m = ig[p], ip[p], ism[p]
+        out.append((float(gm[i]) if any_fin[p] else float("inf"),
+                    float(pm[j]) if j >= 0 else float("inf"),
+                    float(c_v[m]) if m >= 0 else float("inf"),
+                    float(wpc[i]) if any_fin[p] else float("nan"),
+                    float(wgc[j]) if j >= 0 else float("nan"),
+                    float(c_w[m]) if m >= 0 else float("nan")))
     return out
+
+
+def _one_member(fb, p, cand):
+    """The arguments of `_python_control_choice` for member p."""
+    c_rows, c_w, c_v = cand
+    own = c_rows == p
+    cs = sorted(zip(c_w[own].tolist(), c_v[own].tolist()))
+    gm, pm, _ = fb.margins[p]
+    return (gm, pm, np.array([c[1] for c in cs]), fb.wpc[p], fb.wgc[p],
+            np.array([c[0] for c in cs]))
 
 
 def _factor_members(group):
@@ -303,7 +396,7 @@ def _factor_members(group):
 def _vectorised(systems, lfts, fb, idx, kind, budget, func):
     """Results of the members `idx` (all in `fb`), or those `fb` leaves to
     the single path (returned as the second list)."""
-    fb.search()
+    fb.search(kind)
     single = [idx[p] for p in range(fb.P) if fb.many[p]]
     res = {}
     keep = [p for p in range(fb.P) if not fb.many[p]]
