@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 
 from .batch_members import BatchList, _Budget, _groups, _mark, _members
 from .batch_margins import _batch_margins
-from .frequency import (_check_omega, _feature_values, _limits_from,
+from .frequency import (_check_omega, _feature_range, _limits_from,
                         _point, _response_data)
 from .loop_margin import _TIMEOUT
 from .stacked import _transfer_stack
@@ -34,14 +34,21 @@ __all__ = ["batch_frequency_response", "batch_allmargin",
 def _shared_grid(groups, dt, num):
     """The default grid of `frequency_response` widened to every member's
     band: one decade beyond all core eigenvalue moduli and inverse delays
-    of all members."""
+    of all members (the band of the smallest and of the largest of them
+    all: the bands grow with them)."""
     lo, hi = np.inf, 0.0
     for g in groups:
         A = np.stack([l.A for l in g.lfts])
         ev = np.linalg.eigvals(A) if A.shape[1] else \
             np.zeros((A.shape[0], 0), complex)
-        for e, l in zip(ev, g.lfts):
-            lim = _limits_from(_feature_values(e, l.tau, dt), dt)
+        fmin, fmax = _feature_range(ev, np.stack([l.tau for l in g.lfts]),
+                                    dt)
+        has = ~np.isnan(fmin)
+        bands = [_limits_from(np.zeros(0), dt)] if not has.all() else []
+        if has.any():
+            bands.append(_limits_from(np.array(
+                [fmin[has].min(), fmax[has].max()]), dt))
+        for lim in bands:
             lo, hi = min(lo, lim[0]), max(hi, lim[1])
     return np.logspace(np.log10(lo), np.log10(hi), num)
 

@@ -23,11 +23,11 @@ from .batch_members import (BatchList, _Budget, _Group, _groups, _mark,
 from .bracket import _bounded_minima, _bracketed_roots
 from .channel_graph import _io_graphs, _path_delays_from
 from .crossover import (_FIRST, _Crossovers, _Levels, _calm, _cell_roots,
-                        _delay_factor_L, _extend_tops, _factor_default,
+                        _delay_factor_L, _extend_tops, _factor_defaults,
                         _log_grids, _near_one, _sign_cells, _single_delay,
                         _zero_crossover, _level_residual)
 from .delay_free import _delay_free_R, _fold_stack
-from .frequency import _feature_values
+from .frequency import _feature_range
 from .loop_margin import (_all_margins, _margins_from, _python_control_choice,
                           _sensitivity_brackets, allmargin, stability_margins)
 from .loop_verdict import (_delay_counts, _feedthrough_stack,
@@ -97,9 +97,8 @@ class _FactorBatch:
         A = self.mats[0]
         ev = np.linalg.eigvals(A) if A.shape[1] else \
             np.zeros((self.P, 0), complex)
-        m = self.zero_tau.shape[1]
-        lims = np.array([_factor_default(_feature_values(
-            e, np.zeros(m), 0), T) for e, T in zip(ev, self.T)])
+        lims = _factor_defaults(*_feature_range(ev, self.zero_tau, 0),
+                                self.T)
         rows_all = np.arange(self.P)
         self.lim = _extend_tops(lims, lambda rows, w: np.abs(
             self.R_rows(rows_all[rows], w)))

@@ -511,9 +511,18 @@ def _delay_factor_L(R, w, T):
 
 def _factor_default(core, T):
     """Default band of a loop R e^{-sT} from the poles' moduli `core`."""
-    lo = min(core.min() if core.size else 1.0, 1.0 / T) / 100
-    hi = 10 * max(core.max() if core.size else 10.0, 1.0 / T)
-    return np.array([lo, max(hi, 10 * lo)])
+    return _factor_defaults(np.array([core.min() if core.size else np.nan]),
+                            np.array([core.max() if core.size else np.nan]),
+                            np.array([T]))[0]
+
+
+def _factor_defaults(cmin, cmax, T):
+    """`_factor_default` of many loops: the smallest and largest pole
+    moduli ``cmin``, ``cmax`` of each (nan: no pole) and the delays
+    ``T``; rows ``(lo, hi)``."""
+    lo = np.minimum(np.where(np.isnan(cmin), 1.0, cmin), 1.0 / T) / 100
+    hi = 10 * np.maximum(np.where(np.isnan(cmax), 10.0, cmax), 1.0 / T)
+    return np.stack([lo, np.maximum(hi, 10 * lo)], axis=1)
 
 
 def _factor_band(lft, T, R_of_w, omega_limits, func):

@@ -60,6 +60,25 @@ def _feature_values(ev, tau, dt):
     return np.array(feats)
 
 
+def _feature_range(ev, tau, dt):
+    """The smallest and largest `_feature_values` of each of a stack of
+    systems (``ev (P, n)``, ``tau (P, m)``), nan for a system without
+    any: the same moduli (``hypot``, as ``abs`` of one complex number;
+    numpy's vectorised complex ``abs`` may differ in the last bit)."""
+    ev = _s_poles(ev, dt)
+    mag = np.hypot(ev.real, ev.imag)
+    keep = np.isfinite(ev) & (mag > 1e-12)
+    with np.errstate(divide="ignore"):
+        inv = 1.0 / (tau * (dt if dt else 1.0))
+    f = np.concatenate([np.where(keep, mag, np.nan),
+                        np.where(tau > 0, inv, np.nan)], axis=1)
+    none = np.isnan(f)
+    has = ~np.all(none, axis=1)
+    lo = np.min(np.where(none, np.inf, f), axis=1, initial=np.inf)
+    hi = np.max(np.where(none, -np.inf, f), axis=1, initial=-np.inf)
+    return np.where(has, lo, np.nan), np.where(has, hi, np.nan)
+
+
 def _check_limits(omega_limits, dt, func):
     try:
         lim = np.asarray(omega_limits, dtype=float).reshape(-1)

@@ -18,7 +18,7 @@ __all__: list[str] = []
 #: characteristic matrices up to this size are eliminated entry by entry
 _SMALL = 8
 #: points per chunk (entries of one chunk stay in cache)
-_CHUNK = 65536
+_CHUNK = 16384
 
 
 def _nz(x):
