@@ -126,17 +126,28 @@ class _SchurR:
                                         np.asarray(s, dtype=complex))
 
     def _evaluate(self, T, b, c, d, nrow, s):
+        """Back substitution through the triangular T at the points s, and
+        ``R = d + sum_i c_i x_i`` (summed from the last state; products
+        and sums written into their arrays, as few passes as can be)."""
         extra = (slice(None),) + (None,) * (s.ndim - nrow)
         x: list = [None] * self.n
         with np.errstate(all="ignore"):
-            acc = np.broadcast_to(d[extra], s.shape).copy()
+            acc = None
             for i in range(self.n - 1, -1, -1):
                 num = b[:, i][extra]
                 for j in range(i + 1, self.n):
-                    num = num + T[:, i, j][extra] * x[j]
-                x[i] = num / (s - T[:, i, i][extra])
-                acc = acc + c[:, i][extra] * x[i]
-        acc[~np.isfinite(acc)] = np.inf
+                    t = np.multiply(T[:, i, j][extra], x[j])
+                    num = np.add(num, t, out=t)
+                xi = np.subtract(s, T[:, i, i][extra])
+                x[i] = np.divide(num, xi, out=xi)
+                t = np.multiply(c[:, i][extra], x[i])
+                acc = np.add(d[extra], t, out=t) if acc is None else \
+                    np.add(acc, t, out=acc)
+            if acc is None:
+                acc = np.broadcast_to(d[extra], s.shape).copy()
+        fin = np.isfinite(acc)
+        if not fin.all():
+            acc[~fin] = np.inf
         return acc
 
 
