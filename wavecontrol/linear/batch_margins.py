@@ -18,10 +18,9 @@ import functools
 
 import numpy as np
 
-from .batch_members import (BatchList, _Budget, _Group, _groups, _mark,
-                            _members)
+from .batch_members import BatchList, _Budget, _groups, _mark, _members
 from .bracket import _bounded_minima, _bracketed_roots
-from .channel_graph import _io_graphs, _path_delays_from
+from .channel_graph import _io_graphs, _path_delays_stack
 from .crossover import (_FIRST, _Crossovers, _Levels, _calm, _cell_roots,
                         _delay_factor_L, _extend_tops, _factor_defaults,
                         _log_grids, _near_one, _sign_cells, _single_delay,
@@ -52,14 +51,12 @@ class _FactorBatch:
     """Loops ``R e^{-sT}`` of one structure: R of every member in stacked
     arrays, and the crossover search over all of them."""
 
-    def __init__(self, lfts, T):
+    def __init__(self, lfts, T, mats):
         self.lfts = lfts
         self.P = len(lfts)
         self.T = np.asarray(T, float)
-        g = _Group(list(range(self.P)), lfts)
-        mats, tau = g.stack()
-        self.mats = mats
-        self.zero_tau = np.zeros_like(tau)
+        self.mats = mats                      # `_Group.stack` of the lfts
+        self.zero_tau = np.zeros((self.P, lfts[0].m))
         self.schur = _delay_free_R(mats)      # as `_factor_form` evaluates
 
     # -- R of the members ---------------------------------------------------
@@ -376,20 +373,21 @@ def _one_member(fb, p, cand):
 
 def _factor_members(group):
     """Positions in the group of the loops R e^{-sT} (continuous, channels
-    acyclic, one total path delay T > 0) and their T."""
+    acyclic, one total path delay T > 0), their T, and the group's
+    stacked matrices (`_Group.stack`)."""
+    mats, tau = group.stack()
     l0 = group.lfts[0]
     if l0.dt or l0.m == 0:
-        return [], []
-    mats, tau = group.stack()
-    G = _io_graphs(mats)
+        return [], [], mats
+    totals = _path_delays_stack(_io_graphs(mats), tau)
     folds = _fold_stack(mats)[-1]   # an unsolvable fold: R as by the single
     pos, T = [], []
-    for k in range(len(group.lfts)):
-        t = _single_delay(_path_delays_from(G[k], tau[k]))
+    for k, tot in enumerate(totals):
+        t = _single_delay(tot)
         if t is not None and folds[k]:
             pos.append(k)
             T.append(t)
-    return pos, T
+    return pos, T, mats
 
 
 def _vectorised(systems, lfts, fb, idx, kind, budget, func):
@@ -421,7 +419,7 @@ def _batch_margins(systems, func, timeout, kind):
     out = BatchList([None] * len(lfts))
     single, not_done = [], []
     for g in _groups(lfts):
-        pos, T = _factor_members(g)
+        pos, T, mats = _factor_members(g)
         inpos = set(pos)
         single += [g.index[k] for k in range(len(g.index)) if k not in inpos]
         for b0 in range(0, len(pos), _BLOCK):
@@ -430,7 +428,8 @@ def _batch_margins(systems, func, timeout, kind):
             if budget.out():
                 not_done += idx
                 continue
-            fb = _FactorBatch([g.lfts[k] for k in blk], T[b0:b0 + _BLOCK])
+            fb = _FactorBatch([g.lfts[k] for k in blk], T[b0:b0 + _BLOCK],
+                              tuple(M[blk] for M in mats))
             res, left = _vectorised(systems, lfts, fb, idx, kind, budget,
                                     func)
             for i, r in res.items():

@@ -202,3 +202,78 @@ def _path_delays_from(G, tau):
         out = _add_delay(out, None if reach[j] is None else
                          [v + tau[j] for v in reach[j]])
     return out
+
+
+def _path_delays_stack(G, tau):
+    """`_path_delays_from` of a stack (``G (P, m + 1, m + 1)``, ``tau (P,
+    m)``): a list of P results.  Members of one graph in which every
+    channel and the output are reached by at most one path get their
+    total at once (the delays summed along the path, in its order, as
+    `_path_delays_from` sums them; no set is merged); the others one by
+    one."""
+    P = G.shape[0]
+    out: list = [None] * P
+    if P == 0:
+        return out
+    uniq, inv = np.unique(G.reshape(P, -1), axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    tau = np.asarray(tau, float)
+    for u, g in enumerate(uniq):
+        members = np.flatnonzero(inv == u)
+        path = _single_path(g.reshape(G.shape[1:]))
+        if path is False:                       # several paths somewhere
+            for k in members.tolist():
+                out[k] = _path_delays_from(G[k], tau[k])
+            continue
+        if path is None or path == ():          # a cycle, or no path
+            for k in members.tolist():
+                out[k] = None if path is None else []
+            continue
+        if path == (None,):                     # the direct path alone
+            for k in members.tolist():
+                out[k] = [0.0]
+            continue
+        total = np.zeros(members.size)
+        for j in path:
+            total = total + tau[members, j]
+        for k, t in zip(members.tolist(), total):
+            out[k] = [t]
+    return out
+
+
+def _single_path(G):
+    """The one path from input to output of the io graph `G` (channels
+    in order; ``(None,)`` the direct path), ``()`` for none, None when a
+    channel lies on a cycle, False when some channel or the output is
+    reached by several paths."""
+    m = G.shape[0] - 1
+    C = G[:m, :m]
+    indeg = C.sum(axis=1).astype(int)
+    order, ready = [], [i for i in range(m) if indeg[i] == 0]
+    while ready:
+        j = ready.pop()
+        order.append(j)
+        for i in np.flatnonzero(C[:, j]):
+            indeg[i] -= 1
+            if indeg[i] == 0:
+                ready.append(i)
+    if len(order) < m:
+        return None
+    reach: list = [()] * m          # the path from u to z_i, () for none
+    for i in order:
+        ways = ([(None,)] if G[i, m] else []) + [
+            reach[j] + (j,) for j in np.flatnonzero(C[i]).tolist()
+            if reach[j] != ()]
+        if len(ways) > 1:
+            return False
+        reach[i] = ways[0] if ways else ()
+    ways = ([(None,)] if G[m, m] else []) + [
+        reach[j] + (j,) for j in np.flatnonzero(G[m, :m]).tolist()
+        if reach[j] != ()]
+    if len(ways) > 1:
+        return False
+    if not ways:
+        return ()
+    path = tuple(j for j in ways[0] if j is not None)
+    return path if path else (None,)
+
