@@ -19,8 +19,8 @@ from numpy.typing import ArrayLike
 
 from .batch_members import BatchList, _Budget, _groups, _mark, _members
 from .batch_margins import _batch_margins
-from .frequency import (_check_omega, _feature_range, _limits_from,
-                        _point, _response_data)
+from .frequency import (_Responses, _check_omega, _feature_range,
+                        _limits_from, _point)
 from .loop_margin import _TIMEOUT
 from .stacked import _transfer_stack
 
@@ -135,6 +135,7 @@ def batch_frequency_response(
     s = _point(lfts[0], w)
     out: list = [None] * len(lfts)
     not_done: list = []
+    response = _Responses()
     for g in groups:
         block = max(1, _BLOCK_POINTS // w.size)
         for b0 in range(0, len(g.index), block):
@@ -147,7 +148,7 @@ def batch_frequency_response(
                 s, (len(idx), s.size)))
             for k, Gk in zip(idx, G):
                 i = g.index[k]
-                out[i] = _response_data(g.lfts[k], w, Gk, systems[i])
+                out[i] = response(g.lfts[k], w, Gk, systems[i])
     res = ct.FrequencyResponseList(out)
     return _mark(res, not_done, [], func, timeout)
 

@@ -244,6 +244,48 @@ def _response_data(lft, omega, G, sys, name=None, squeeze=None):
         return_magphase=True, plot_type="bode")
 
 
+#: the attributes of a `FrequencyResponseData` made by `_response_data`
+#: (python-control 0.10); `_Responses` clones only objects with these
+_FRD_KEYS = frozenset((
+    "frdata", "omega", "sysname", "plot_phase", "title", "plot_type",
+    "return_magphase", "_return_singvals", "squeeze", "name", "ninputs",
+    "input_index", "noutputs", "output_index", "nstates", "state_index",
+    "dt", "_repr_format", "_ifunc"))
+
+
+class _Responses:
+    """`_response_data` of many systems: the first of each kind (signal
+    names, sizes, timebase) built by python-control, the others cloned
+    from it with their own response, frequencies, name and signal maps
+    (the constructor's checks and name processing cost more than the
+    response of a small system).  A system without a name of its own
+    gets python-control's generic name, built as `_response_data`
+    builds it."""
+
+    def __init__(self):
+        self.templates: dict = {}
+
+    def __call__(self, lft, omega, G, sys):
+        name = getattr(sys, "name", None)
+        key = (tuple(lft.inputs), tuple(lft.outputs), lft.nu, lft.ny,
+               lft.dt if lft.dt else 0)
+        t = self.templates.get(key)
+        if t is None or not isinstance(name, str):
+            frd = _response_data(lft, omega, G, sys)
+            if isinstance(name, str) and set(vars(frd)) == _FRD_KEYS:
+                self.templates[key] = frd
+            return frd
+        new = object.__new__(type(t))
+        new.__dict__.update(vars(t))
+        new.__dict__.update(
+            frdata=np.array(np.moveaxis(G, 0, -1), dtype=complex, ndmin=1),
+            omega=np.array(omega, dtype=float, ndmin=1), name=name,
+            sysname=name, input_index=dict(t.input_index),
+            output_index=dict(t.output_index),
+            state_index=dict(t.state_index))
+        return new
+
+
 # ---------------------------------------------------------------------------
 # SISO loops (shared by loop_margin and nyquist)
 # ---------------------------------------------------------------------------
