@@ -172,12 +172,10 @@ def _path_delays(lft):
     return _path_delays_from(_io_graph(lft), lft.tau)
 
 
-def _path_delays_from(G, tau):
-    """`_path_delays` from the io graph ``G`` (`_io_graph`: ``G[i, j]``,
-    w_j reaches z_i, index m the input and output) and the delays."""
-    m = G.shape[0] - 1
-    C = G[:m, :m]
-    # topological order of the channels (Kahn); a cycle leaves some out
+def _channel_order(C):
+    """A topological order of the channels (Kahn) of the channel graph
+    ``C[i, j]`` (w_j reaches z_i), or None when some lie on a cycle."""
+    m = C.shape[0]
     indeg = C.sum(axis=1).astype(int)      # inputs of z_i from channels
     order, ready = [], [i for i in range(m) if indeg[i] == 0]
     while ready:
@@ -187,7 +185,16 @@ def _path_delays_from(G, tau):
             indeg[i] -= 1
             if indeg[i] == 0:
                 ready.append(i)
-    if len(order) < m:
+    return order if len(order) == m else None
+
+
+def _path_delays_from(G, tau):
+    """`_path_delays` from the io graph ``G`` (`_io_graph`: ``G[i, j]``,
+    w_j reaches z_i, index m the input and output) and the delays."""
+    m = G.shape[0] - 1
+    C = G[:m, :m]
+    order = _channel_order(C)
+    if order is None:
         return None
     tau = np.asarray(tau, float)
     reach: list = [[] for _ in range(m)]   # delays from u to z_i
@@ -248,16 +255,8 @@ def _single_path(G):
     reached by several paths."""
     m = G.shape[0] - 1
     C = G[:m, :m]
-    indeg = C.sum(axis=1).astype(int)
-    order, ready = [], [i for i in range(m) if indeg[i] == 0]
-    while ready:
-        j = ready.pop()
-        order.append(j)
-        for i in np.flatnonzero(C[:, j]):
-            indeg[i] -= 1
-            if indeg[i] == 0:
-                ready.append(i)
-    if len(order) < m:
+    order = _channel_order(C)
+    if order is None:
         return None
     reach: list = [()] * m          # the path from u to z_i, () for none
     for i in order:
