@@ -228,7 +228,7 @@ def _entry_transfer(mats, tau, dt, s):
     for row in X:
         for x in row:
             if x is not None:
-                fin &= np.isfinite(np.broadcast_to(x, shape))
+                np.logical_and(fin, np.isfinite(x), out=fin)
     Y = np.empty(shape + (ny, nu), dtype=complex)
     for y in range(ny):
         for u in range(nu):
@@ -238,9 +238,12 @@ def _entry_transfer(mats, tau, dt, s):
                 g = col(C1, y, i) if i < n else col(D12, y, i - n)
                 if g is not None and X[i][u] is not None:
                     with np.errstate(all="ignore"):
-                        acc = acc + g * X[i][u]
+                        t = np.multiply(g, X[i][u])
+                        acc = np.add(acc, t, out=acc) if \
+                            t.shape == shape else acc + t
             Y[..., y, u] = acc
-    Y[~fin] = np.inf
+    if not fin.all():
+        Y[~fin] = np.inf
     return Y
 
 
