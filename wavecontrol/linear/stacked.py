@@ -32,6 +32,18 @@ def _sub(a, b):
     return -b if a is None else a - b
 
 
+def _minus(a, t):
+    """``a - t`` (`_sub`) for a product ``t`` made for it: written into t
+    when t has the shape and type of the result (no new array)."""
+    if isinstance(t, np.ndarray) and t.dtype == np.result_type(a, t) and \
+            (a is None or t.shape == np.broadcast_shapes(np.shape(a),
+                                                         t.shape)):
+        if a is None:
+            return np.negative(t, out=t)
+        return np.subtract(a, t, out=t)
+    return _sub(a, t)
+
+
 def _where(mask, a, b):
     return np.where(mask, 0.0 if a is None else a, 0.0 if b is None else b)
 
@@ -86,10 +98,10 @@ def _eliminate(M, R):
                 f = M[r][j] * inv
                 for c in range(j + 1, N):
                     if M[j][c] is not None:
-                        M[r][c] = _sub(M[r][c], f * M[j][c])
+                        M[r][c] = _minus(M[r][c], f * M[j][c])
                 for c in range(len(R[j])):
                     if R[j][c] is not None:
-                        R[r][c] = _sub(R[r][c], f * R[j][c])
+                        R[r][c] = _minus(R[r][c], f * R[j][c])
         X: list = [[None] * len(R[0]) for _ in range(N)]
         for j in range(N - 1, -1, -1):
             piv = 0.0 if M[j][j] is None else M[j][j]
@@ -97,7 +109,7 @@ def _eliminate(M, R):
                 acc = R[j][c]
                 for i in range(j + 1, N):
                     if M[j][i] is not None and X[i][c] is not None:
-                        acc = _sub(acc, M[j][i] * X[i][c])
+                        acc = _minus(acc, M[j][i] * X[i][c])
                 X[j][c] = (0.0 if acc is None else acc) / piv
     return X
 
