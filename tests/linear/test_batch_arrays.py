@@ -17,7 +17,8 @@ from wavecontrol.linear.batch import (batch_allmargin, batch_frequency_response,
 from wavecontrol.linear.batch_margins import _first_min, _near_one_flat
 from wavecontrol.linear.channel_graph import (_path_delays_from,
                                               _path_delays_stack)
-from wavecontrol.linear.crossover import _delay_factor_L, _near_one, _unwrap
+from wavecontrol.linear.crossover import (_delay_factor_L, _near_one,
+                                         _sign_cells, _unwrap)
 from wavecontrol.linear.delay_free import _balancing
 from wavecontrol.linear.loop_verdict import _crossing_counts, _delay_counts
 
@@ -47,6 +48,27 @@ def test_unwrap_is_numpy_unwrap_bit_for_bit():
             flat[2] = flat[1] - np.pi
         with np.errstate(invalid="ignore"):
             assert _bits(_unwrap(a), np.unwrap(a)), trial
+
+
+def test_sign_cells_by_their_definition():
+    """A cell (i, i + 1) holds a sign change between finite ends, a zero
+    at i counted in cell i - 1 when that one already changes sign."""
+    rng = np.random.default_rng(9)
+    for trial in range(200):
+        v = rng.integers(-2, 3, size=[(7,), (3, 9), (2, 1), (1, 30)][
+            trial % 4]).astype(float)
+        v[rng.random(v.shape) < 0.1] = np.nan
+        v[rng.random(v.shape) < 0.05] = -np.inf
+        ref = np.zeros(v.shape[:-1] + (v.shape[-1] - 1,), dtype=bool)
+        for idx in np.ndindex(ref.shape):
+            *row, i = idx
+            x = v[tuple(row)]
+            ref[idx] = np.isfinite(x[i]) and np.isfinite(x[i + 1]) and \
+                np.sign(x[i]) != np.sign(x[i + 1]) and not (
+                    x[i] == 0 and i > 0 and np.sign(x[i - 1]) != 0)
+        with np.errstate(invalid="ignore"):
+            got = _sign_cells(v)
+        assert got.shape == ref.shape and np.array_equal(got, ref), trial
 
 
 def test_delay_factor_is_the_remainder_form():

@@ -158,9 +158,12 @@ def _sign_cells(v):
     changes sign between finite ends; a zero at i whose cell i - 1
     already holds the change is not counted again."""
     sg = np.sign(v)
-    mask = np.isfinite(v[..., :-1]) & np.isfinite(v[..., 1:]) & \
-        (sg[..., :-1] != sg[..., 1:])
-    mask[..., 1:] &= ~((v[..., 1:-1] == 0) & (sg[..., :-2] != sg[..., 1:-1]))
+    change = sg[..., :-1] != sg[..., 1:]
+    fin = np.isfinite(v)
+    mask = fin[..., :-1] & fin[..., 1:] & change
+    zero = v[..., 1:-1] == 0
+    if zero.any():
+        mask[..., 1:] &= ~(zero & change[..., :-1])
     return mask
 
 
