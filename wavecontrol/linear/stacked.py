@@ -33,14 +33,15 @@ def _sub(a, b):
 
 
 def _minus(a, t):
-    """``a - t`` (`_sub`) for a product ``t`` made for it: written into t
-    when t has the shape and type of the result (no new array)."""
-    if isinstance(t, np.ndarray) and t.dtype == np.result_type(a, t) and \
-            (a is None or t.shape == np.broadcast_shapes(np.shape(a),
-                                                         t.shape)):
+    """``a - t`` (`_sub`) for a complex product ``t`` made for it: written
+    into t when ``a`` is a scalar or has t's shape (no new array; the
+    checks cost less than numpy's own, which a single system's short
+    arrays would feel)."""
+    if type(t) is np.ndarray and t.dtype == np.complex128:
         if a is None:
             return np.negative(t, out=t)
-        return np.subtract(a, t, out=t)
+        if getattr(a, "shape", ()) in ((), t.shape):
+            return np.subtract(a, t, out=t)
     return _sub(a, t)
 
 
