@@ -21,7 +21,7 @@ import numpy as np
 from .batch_members import BatchList, _Budget, _groups, _mark, _members
 from .bracket import _bounded_minima, _bracketed_roots
 from .channel_graph import _io_graphs, _path_delays_stack
-from .crossover import (_FIRST, _Crossovers, _Levels, _calm, _cell_roots,
+from .crossover import (_FIRST, _Crossovers, _Levels, _cell_roots,
                         _delay_factor_L, _extend_tops, _factor_defaults,
                         _log_grids, _near_one, _sign_cells, _single_delay,
                         _zero_crossover, _level_residual)
@@ -292,8 +292,13 @@ def _stability_tuples(fb):
     d[~np.isfinite(d)] = np.inf
     loc = np.zeros((P, G), dtype=bool)
     loc[:, 1:-1] = (d[:, 1:-1] < d[:, :-2]) & (d[:, 1:-1] <= d[:, 2:])
-    loc &= (np.arange(G)[None, :] <= (size - 2)[:, None]) & _calm(fb.psi)
+    loc &= np.arange(G)[None, :] <= (size - 2)[:, None]
     lr, li = np.nonzero(loc)
+    # where the phase is resolved (`_calm`, taken at these points only)
+    psi = fb.psi
+    calm = (np.abs(psi[lr, li] - psi[lr, li - 1]) * 2 * np.pi < 0.5) & \
+        (np.abs(psi[lr, li + 1] - psi[lr, li]) * 2 * np.pi < 0.5)
+    lr, li = lr[calm], li[calm]
     allr = np.arange(P)
     k = np.argmin(d, axis=1)
     kr = np.flatnonzero(np.isfinite(d[allr, k]))
