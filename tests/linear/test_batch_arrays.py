@@ -14,7 +14,9 @@ import scipy.linalg as sla
 import wavecontrol as wc
 from wavecontrol.linear.batch import (batch_allmargin, batch_frequency_response,
                                       batch_stability_margins)
-from wavecontrol.linear.batch_margins import _first_min, _near_one_flat
+from wavecontrol.linear.batch_margins import (_choices, _first_min,
+                                              _near_one_flat)
+from wavecontrol.linear.loop_margin import _python_control_choice
 from wavecontrol.linear.channel_graph import (_path_delays_from,
                                               _path_delays_stack)
 from wavecontrol.linear.crossover import (_delay_factor_L, _near_one,
@@ -180,6 +182,46 @@ def test_near_one_of_all_members_is_that_of_each():
         ref = _near_one(w[sel][w[sel] > 0], Rw[sel][w[sel] > 0])
         got = own[p] if p in own else list(w[near[rows[near] == p]])
         assert sorted(got) == sorted(ref), p
+
+
+class _Margins:
+    """The flat margins `_choices` reads, made up for P members."""
+
+    def __init__(self, rng, P):
+        npc, ngc = rng.integers(0, 5, P), rng.integers(0, 4, P)
+        self.pc_rows = np.repeat(np.arange(P), npc)
+        self.gc_rows = np.repeat(np.arange(P), ngc)
+        self.gm = rng.choice([0.5, 2.0, 1.5, np.inf, 0.8], npc.sum())
+        self.pm = rng.choice([-30.0, 30.0, 45.0, np.nan, 10.0], ngc.sum())
+        w = rng.uniform(0.1, 10, npc.sum() + ngc.sum())
+        self.wpc = [w[:npc.sum()][self.pc_rows == p] for p in range(P)]
+        self.wgc = [w[npc.sum():][self.gc_rows == p] for p in range(P)]
+
+
+def test_choices_of_all_members_are_python_controls_choice():
+    rng = np.random.default_rng(10)
+    P = 60
+    fb = _Margins(rng, P)
+    n = rng.integers(0, 5, P)
+    rows = np.repeat(np.arange(P), n)
+    c_w = rng.choice([0.0, 1.0, 2.0, 3.0], rows.size)     # ties in w
+    c_v = rng.choice([0.5, 0.7, np.inf], rows.size)       # and in |1 + L|
+    got = _choices(fb, P, (rows, c_w, c_v))
+    for p in range(P):
+        cs = sorted(zip(c_w[rows == p].tolist(), c_v[rows == p].tolist()))
+        ref = _python_control_choice(
+            fb.gm[fb.pc_rows == p], fb.pm[fb.gc_rows == p],
+            np.array([c[1] for c in cs]), fb.wpc[p], fb.wgc[p],
+            np.array([c[0] for c in cs]))
+        assert _bits(np.array(got[p]), np.array(ref)), p
+    # a member whose only gain margin is 0 (python-control's all-nan
+    # choice) fails as the single call fails
+    with pytest.raises(ValueError):
+        _python_control_choice(np.zeros(1), np.zeros(0), np.zeros(0),
+                               np.ones(1), np.zeros(0), np.zeros(0))
+    fb.gm[:] = 0.0
+    with pytest.raises(ValueError):
+        _choices(fb, P, (rows, c_w, c_v))
 
 
 # ---------------------------------------------------------------- verdicts

@@ -199,20 +199,22 @@ class _FactorBatch:
                                  [x.size for x in self.wgc])
         wpc = np.concatenate(self.wpc)
         self.Rpc = self.R_flat(self.pc_rows, wpc)
-        self._margins(wpc)
+        self._margins(wpc, kind == "all")
         if kind == "all":
             self.cr = [self.crossovers(p) for p in range(self.P)]
 
-    def _margins(self, wpc):
+    def _margins(self, wpc, per_member):
         """(gm, pm, dm) of every member (`_margins_from`, all at once):
-        flat (``self.gm``, ``self.pm``) and per member
-        (``self.margins``)."""
+        flat (``self.gm``, ``self.pm``) and, with `per_member`, member by
+        member (``self.margins``)."""
         wgc = np.concatenate(self.wgc)
         Lpc = _delay_factor_L(self.Rpc, wpc, self.T[self.pc_rows])
         Lgc = _delay_factor_L(self.R_flat(self.gc_rows, wgc), wgc,
                               self.T[self.gc_rows])
         gm, pm, dm = _margins_from(Lpc, Lgc, wgc, 0)
         self.gm, self.pm = gm, pm
+        if not per_member:
+            return
         npc = [x.size for x in self.wpc]
         ngc = [x.size for x in self.wgc]
         self.margins = list(zip(_pieces(gm, npc), _pieces(pm, ngc),
@@ -371,7 +373,7 @@ def _one_member(fb, p, cand):
     c_rows, c_w, c_v = cand
     own = c_rows == p
     cs = sorted(zip(c_w[own].tolist(), c_v[own].tolist()))
-    gm, pm, _ = fb.margins[p]
+    gm, pm = fb.gm[fb.pc_rows == p], fb.pm[fb.gc_rows == p]
     return (gm, pm, np.array([c[1] for c in cs]), fb.wpc[p], fb.wgc[p],
             np.array([c[0] for c in cs]))
 
