@@ -9,7 +9,14 @@ the level crossings of the continuous phase, the margins, the stability
 verdict of the delay argument and the stability-margin candidates -- with
 R evaluated for all members in one stacked call per step and the same
 functions of `crossover`, `loop_margin` and `loop_verdict` doing the rest.
-Members outside that path are computed by the single-system functions.
+What those do member by member is done here on flat arrays over all
+members (entries of member ``rows``): the path delays, the counts of the
+delay argument (`loop_verdict._delay_counts`), the stability-margin
+candidates of `loop_margin._sensitivity_brackets` and python-control's
+choice among them, the same operations, so that every result equals the
+single call's bit for bit (ties and the rare cases an array form cannot
+order are handed to the single functions).  Members outside that path
+are computed by the single-system functions.
 """
 
 from __future__ import annotations
@@ -28,7 +35,7 @@ from .crossover import (_FIRST, _Crossovers, _Levels, _cell_roots,
 from .delay_free import _delay_free_R, _fold_stack
 from .frequency import _feature_range
 from .loop_margin import (_all_margins, _margins_from, _python_control_choice,
-                          _sensitivity_brackets, allmargin, stability_margins)
+                          allmargin, stability_margins)
 from .loop_verdict import (_delay_counts, _feedthrough_stack,
                            _searched_verdict, _zero_delay_roots_stack)
 from .stacked import _transfer_stack
