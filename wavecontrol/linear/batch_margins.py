@@ -12,11 +12,11 @@ functions of `crossover`, `loop_margin` and `loop_verdict` doing the rest.
 What those do member by member is done here on flat arrays over all
 members (entries of member ``rows``): the path delays, the counts of the
 delay argument (`loop_verdict._delay_counts`), the stability-margin
-candidates of `loop_margin._sensitivity_brackets` and python-control's
-choice among them, the same operations, so that every result equals the
-single call's bit for bit (ties and the rare cases an array form cannot
-order are handed to the single functions).  Members outside that path
-are computed by the single-system functions.
+candidates (`loop_margin._sensitivity_brackets`, one array form for both)
+and python-control's choice among them, the same operations, so that
+every result equals the single call's bit for bit (ties and the rare
+cases an array form cannot order are handed to the single functions).
+Members outside that path are computed by the single-system functions.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from .crossover import (_FIRST, _Crossovers, _Levels, _cell_roots,
 from .delay_free import _delay_free_R, _fold_stack
 from .frequency import _feature_range
 from .loop_margin import (_all_margins, _margins_from, _python_control_choice,
-                          allmargin, stability_margins)
+                          _sensitivity_brackets, allmargin, stability_margins)
 from .loop_verdict import (_delay_counts, _feedthrough_stack,
                            _searched_verdict, _zero_delay_roots_stack)
 from .stacked import _transfer_stack
@@ -296,35 +296,21 @@ def _stability_tuples(fb):
     omega = 0), refined all at once, and the python-control choice made
     on the arrays of all members (`_python_control_choice`)."""
     P, grid, size = fb.P, fb.grid, fb.size
-    G = grid.shape[1]
     d = np.abs(1 + _delay_factor_L(fb.Rg, grid, fb.T[:, None]))
     d[~np.isfinite(d)] = np.inf
-    loc = np.zeros((P, G), dtype=bool)
-    loc[:, 1:-1] = (d[:, 1:-1] < d[:, :-2]) & (d[:, 1:-1] <= d[:, 2:])
-    loc &= np.arange(G)[None, :] <= (size - 2)[:, None]
-    lr, li = np.nonzero(loc)
-    # where the phase is resolved (`_calm`, taken at these points only)
     psi = fb.psi
-    calm = (np.abs(psi[lr, li] - psi[lr, li - 1]) * 2 * np.pi < 0.5) & \
-        (np.abs(psi[lr, li + 1] - psi[lr, li]) * 2 * np.pi < 0.5)
-    lr, li = lr[calm], li[calm]
-    allr = np.arange(P)
-    k = np.argmin(d, axis=1)
-    kr = np.flatnonzero(np.isfinite(d[allr, k]))
-    kk = k[kr]
+
+    def calm(lr, li):       # `_calm`, taken at these points only
+        return (np.abs(psi[lr, li] - psi[lr, li - 1]) * 2 * np.pi < 0.5) & \
+            (np.abs(psi[lr, li + 1] - psi[lr, li]) * 2 * np.pi < 0.5)
     wpc = np.concatenate(fb.wpc)
     near, own = _near_one_flat(fb, fb.pc_rows, wpc, fb.Rpc)
     nr, w = fb.pc_rows[near], wpc[near]
     for p, pts in own.items():
         nr = np.concatenate([nr, np.full(len(pts), p)])
         w = np.concatenate([w, np.array(pts, dtype=float)])
-    h = np.minimum(np.pi / fb.T[nr], 0.5 * w)
-    rows = np.concatenate([lr, kr, nr])
-    A = np.concatenate([grid[lr, li - 1], grid[kr, np.maximum(kk - 1, 0)],
-                        np.maximum(w - h, grid[nr, 0])])
-    B = np.concatenate([grid[lr, li + 1],
-                        grid[kr, np.minimum(kk + 1, size[kr] - 1)],
-                        np.minimum(w + h, grid[nr, size[nr] - 1])])
+    (kr, kw, kv), (rows, A, B) = _sensitivity_brackets(
+        grid, size, d, calm, nr, w, fb.T)
     R_of = fb.schur.bind(rows) if fb.schur is not None else \
         (lambda s: fb.R_at(rows, s.imag))
     Tr = fb.T[rows]
@@ -335,8 +321,8 @@ def _stability_tuples(fb):
     d0 = np.abs(1 + fb.R0)
     zr = np.flatnonzero(np.isfinite(d0))
     c_rows = np.concatenate([kr, rows, zr])
-    c_w = np.concatenate([grid[kr, kk], wm, np.zeros(zr.size)])
-    c_v = np.concatenate([d[kr, kk], vm, d0[zr]])
+    c_w = np.concatenate([kw, wm, np.zeros(zr.size)])
+    c_v = np.concatenate([kv, vm, d0[zr]])
     return _choices(fb, P, (c_rows, c_w, c_v))
 
 

@@ -415,9 +415,14 @@ def _sensitivity_minima(cr):
         return np.abs(1 + cr.L_of_w(x))
     d = np.abs(1 + cr.L_of_w(cr.grid))
     d[~np.isfinite(d)] = np.inf
-    points, a, b = _sensitivity_brackets(cr, d)
+    near = np.asarray(cr.sm_points, dtype=float)
+    calm = None if cr.calm is None else (lambda rows, i: cr.calm[i])
+    (_, pw, pv), (_, a, b) = _sensitivity_brackets(
+        cr.grid[None], np.array([cr.grid.size]), d[None], calm,
+        np.zeros(near.size, dtype=int), near, np.array([float(cr.T)]))
     w, v = _bounded_minima(f, a, b)
-    out = points + [(float(x), float(y)) for x, y in zip(w, v)]
+    out = [(float(x), float(y)) for x, y in zip(pw, pv)] + \
+        [(float(x), float(y)) for x, y in zip(w, v)]
     if cr.at_zero:
         d0 = float(f(np.zeros(1), None)[0])
         if np.isfinite(d0):
@@ -425,25 +430,40 @@ def _sensitivity_minima(cr):
     return out
 
 
-def _sensitivity_brackets(cr, d):
-    """The candidates of `_sensitivity_minima` before refinement, from
-    ``d = |1 + L|`` on ``cr.grid`` (non-finite as inf): grid points kept
-    as they are, and the brackets ``(a, b)`` to minimise over."""
-    grid = cr.grid
-    points, br = [], []
-    loc = np.flatnonzero((d[1:-1] < d[:-2]) & (d[1:-1] <= d[2:])) + 1
-    if cr.calm is not None:
-        loc = loc[cr.calm[loc]]
-    br += [(grid[i - 1], grid[i + 1]) for i in loc.tolist()]
-    k = int(np.argmin(d))
-    if np.isfinite(d[k]):
-        points.append((float(grid[k]), float(d[k])))
-        br.append((grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]))
-    for w in cr.sm_points:
-        h = min(np.pi / cr.T, 0.5 * w) if cr.T > 0 else 0.5 * w
-        br.append((max(w - h, grid[0]), min(w + h, grid[-1])))
-    ab = np.array(br, dtype=float).reshape(-1, 2)
-    return points, ab[:, 0], ab[:, 1]
+def _sensitivity_brackets(grid, size, d, calm, near_rows, near, T):
+    """The candidates of `_sensitivity_minima` before refinement, of P
+    loops at once: their grids (rows of ``grid (P, G)``, each padded past
+    its ``size`` with its last point) and ``d = |1 + L|`` there
+    (non-finite as inf); ``calm(rows, i)``, whether the phase is resolved
+    at grid points i of loops `rows` (None: everywhere); the -180 deg
+    crossovers `near` of loops `near_rows` whose neighbourhoods are
+    searched, and the loops' delays ``T (P,)`` (0: no delay factor).
+
+    Returns ``(rows, w, |1 + L|)`` of the grid points kept as they are
+    (each loop's smallest point) and ``(rows, a, b)`` of the brackets to
+    minimise over: the local minima, the smallest point, the crossovers'
+    neighbourhoods, in this order (a loop's own in grid order)."""
+    P, G = d.shape
+    loc = np.zeros((P, G), dtype=bool)
+    loc[:, 1:-1] = (d[:, 1:-1] < d[:, :-2]) & (d[:, 1:-1] <= d[:, 2:])
+    loc &= np.arange(G)[None, :] <= (size - 2)[:, None]
+    lr, li = np.nonzero(loc)
+    if calm is not None:
+        keep = calm(lr, li)
+        lr, li = lr[keep], li[keep]
+    k = np.argmin(d, axis=1)
+    kr = np.flatnonzero(np.isfinite(d[np.arange(P), k]))
+    kk = k[kr]
+    with np.errstate(divide="ignore"):
+        h = np.minimum(np.pi / T[near_rows], 0.5 * near)
+    rows = np.concatenate([lr, kr, near_rows])
+    a = np.concatenate([grid[lr, li - 1], grid[kr, np.maximum(kk - 1, 0)],
+                        np.maximum(near - h, grid[near_rows, 0])])
+    b = np.concatenate([grid[lr, li + 1],
+                        grid[kr, np.minimum(kk + 1, size[kr] - 1)],
+                        np.minimum(near + h,
+                                   grid[near_rows, size[near_rows] - 1])])
+    return (kr, grid[kr, kk], d[kr, kk]), (rows, a, b)
 
 
 def stability_margins(
