@@ -60,9 +60,9 @@ def _zero_delay_roots_stack(mats):
     stacked matrices): the negative unity feedback u = -y, then every
     channel at zero delay folded in (as `_feedback_lft` and
     `fold_zero_delays` do: ill-posed when ``cond(I + D11) > 1e12`` or the
-    folded channels form a singular algebraic loop); a list of eigenvalue
-    arrays ``(P, n)`` and the mask of the well-posed members (the
-    eigenvalues of the others are meaningless)."""
+    folded channels form a singular algebraic loop): the eigenvalues
+    ``(P, n)`` and the mask of the well-posed members (the eigenvalues of
+    the others are meaningless)."""
     A, B1, B2, C1, C2, D11, D12, D21, D22 = mats
     P, n, m, ny = A.shape[0], A.shape[1], B2.shape[2], D11.shape[1]
     Mf = np.eye(ny) + D11
