@@ -30,7 +30,8 @@ from .bracket import _bounded_minima, _bracketed_roots
 from .channel_graph import _io_graphs, _path_delays_stack
 from .crossover import (_FIRST, _Crossovers, _Levels, _cell_roots,
                         _delay_factor_L, _extend_tops, _factor_defaults,
-                        _log_grids, _near_one, _sign_cells, _single_delay,
+                        _log_grids, _near_one, _row_chunks, _sign_cells,
+                        _single_delay,
                         _zero_crossover, _level_residual)
 from .delay_free import _delay_free_R, _fold_stack
 from .frequency import _feature_range
@@ -79,9 +80,14 @@ class _FactorBatch:
                                    (1j * w)[:, None])[:, 0, 0, 0]
 
     def R_rows(self, rows, W):
-        """R of members `rows` on their rows of frequencies ``W``."""
+        """R of members `rows` on their rows of frequencies ``W`` (piece
+        by piece, `_row_chunks`)."""
         if self.schur is not None:
-            return self.schur(rows, 1j * W)
+            rows = np.asarray(rows, int)
+            out = np.empty(W.shape, dtype=complex)
+            for r in _row_chunks(*W.shape):
+                out[r] = self.schur(rows[r], 1j * W[r])
+            return out
         mats = tuple(M[rows] for M in self.mats)
         with np.errstate(all="ignore"):
             return _transfer_stack(mats, self.zero_tau[rows], 0,
@@ -111,9 +117,13 @@ class _FactorBatch:
 
     def gain_crossovers(self):
         """`_gain_crossovers` of every member (lists of frequencies)."""
-        with np.errstate(divide="ignore"):
-            lg = np.log(np.abs(self.Rg))
-        r, c = np.nonzero(_sign_cells(lg))
+        lg = np.empty(self.Rg.shape)
+        cells = np.empty((self.P, lg.shape[1] - 1), dtype=bool)
+        for rs in _row_chunks(*lg.shape):
+            with np.errstate(divide="ignore"):
+                lg[rs] = np.log(np.abs(self.Rg[rs]))
+            cells[rs] = _sign_cells(lg[rs])
+        r, c = np.nonzero(cells)
         flat = r * self.grid.shape[1] + c
 
         def f(w, sel):
@@ -296,7 +306,9 @@ def _stability_tuples(fb):
     omega = 0), refined all at once, and the python-control choice made
     on the arrays of all members (`_python_control_choice`)."""
     P, grid, size = fb.P, fb.grid, fb.size
-    d = np.abs(1 + _delay_factor_L(fb.Rg, grid, fb.T[:, None]))
+    d = np.empty(grid.shape)
+    for r in _row_chunks(*grid.shape):
+        d[r] = np.abs(1 + _delay_factor_L(fb.Rg[r], grid[r], fb.T[r, None]))
     d[~np.isfinite(d)] = np.inf
     psi = fb.psi
 
