@@ -43,6 +43,7 @@ _DELAY_STEP = 0.05         # largest delay phase (rad) per grid step
 _MAX_LINEAR = 100_000      # most points of the linear (delay) grid
 _FIRST = 10                # -180 deg crossovers listed from the bottom
 _TOP_CELLS = 3             # cells refined per criterion (largest |L|, ...)
+_CHUNK_POINTS = 16384      # entries per piece of the work over many loops
 
 
 @dataclass
@@ -103,14 +104,17 @@ def _log_rows(lo, hi):
     k = np.arange(int(num.max()), dtype=float)
     delta = b - a
     step = delta / (num - 1)
-    with np.errstate(invalid="ignore"):
-        y = np.where((step == 0)[:, None],
-                     (k / (num - 1)[:, None]) * delta[:, None],
-                     k * step[:, None])
-    y += a[:, None]
-    last = k >= (num - 1)[:, None]
-    y[last] = np.broadcast_to(b[:, None], y.shape)[last]
-    return np.power(10.0, y), num
+    out = np.empty((lo.size, k.size))
+    for r in _row_chunks(lo.size, k.size):
+        with np.errstate(invalid="ignore"):
+            y = np.where((step[r] == 0)[:, None],
+                         (k / (num[r] - 1)[:, None]) * delta[r, None],
+                         k * step[r, None])
+        y += a[r, None]
+        last = k >= (num[r] - 1)[:, None]
+        y[last] = np.broadcast_to(b[r, None], y.shape)[last]
+        out[r] = np.power(10.0, y)
+    return out, num
 
 
 def _log_grid(lft, lo, hi, poles=None, plain=None):
@@ -158,9 +162,12 @@ def _sign_cells(v):
     changes sign between finite ends; a zero at i whose cell i - 1
     already holds the change is not counted again."""
     sg = np.sign(v)
-    mask = np.isfinite(v[..., :-1]) & np.isfinite(v[..., 1:]) & \
-        (sg[..., :-1] != sg[..., 1:])
-    mask[..., 1:] &= ~((v[..., 1:-1] == 0) & (sg[..., :-2] != sg[..., 1:-1]))
+    change = sg[..., :-1] != sg[..., 1:]
+    fin = np.isfinite(v)
+    mask = fin[..., :-1] & fin[..., 1:] & change
+    zero = v[..., 1:-1] == 0
+    if zero.any():
+        mask[..., 1:] &= ~(zero & change[..., :-1])
     return mask
 
 
@@ -360,10 +367,13 @@ class _Levels:
     def __init__(self, R_of_w, T, grid, Rg):
         self.R_of_w, self.T, self.grid = R_of_w, T, grid
         self.Rg = Rg
-        self.argR = np.unwrap(np.angle(Rg))
-        self.psi = (self.argR - grid * T + np.pi) / (2 * np.pi)
-        fl = np.floor(self.psi)
-        self.per_cell = np.abs(np.diff(fl)).astype(np.int64)
+        if Rg.ndim == 2:            # many loops (T a column): row by row
+            parts = [_phase_levels(T[r], grid[r], Rg[r])
+                     for r in _row_chunks(*Rg.shape)]
+            self.argR, self.psi, self.per_cell = (
+                np.concatenate(x) for x in zip(*parts))
+        else:
+            self.argR, self.psi, self.per_cell = _phase_levels(T, grid, Rg)
 
     @property
     def count(self) -> int:
@@ -390,6 +400,41 @@ class _Levels:
             return _level_residual(self.argR[cells[sel]], self.Rg[cells[sel]],
                                    self.R_of_w(w), w, self.T, n[sel])
         return _bracketed_roots(g, self.grid[cells], self.grid[cells + 1])
+
+
+def _unwrap(p):
+    """`numpy.unwrap` along the last axis (period 2 pi), bit for bit, with
+    the wrapping remainder taken only at the steps of at least pi (the
+    others are not corrected: on a grid that resolves the phase, nearly
+    all of them)."""
+    dd = np.diff(p, axis=-1)
+    big = np.flatnonzero(~(np.abs(dd) < np.pi))     # NaN steps included
+    ph_correct = np.zeros_like(dd)
+    if big.size:
+        d = dd.reshape(-1)[big]
+        ddmod = np.mod(d + np.pi, 2 * np.pi) - np.pi
+        ddmod[(ddmod == -np.pi) & (d > 0)] = np.pi
+        ph_correct.reshape(-1)[big] = ddmod - d
+    up = np.array(p, dtype=float, copy=True)
+    up[..., 1:] = p[..., 1:] + ph_correct.cumsum(axis=-1)
+    return up
+
+
+def _phase_levels(T, grid, Rg):
+    """`_Levels`' continuous phase ``arg R``, its ``psi`` and the number
+    of integer levels psi crosses per cell (along the last axis)."""
+    argR = _unwrap(np.angle(Rg))
+    psi = (argR - grid * T + np.pi) / (2 * np.pi)
+    return argR, psi, np.abs(np.diff(np.floor(psi))).astype(np.int64)
+
+
+def _row_chunks(rows, cols):
+    """Slices of consecutive rows of a ``(rows, cols)`` array holding
+    about `_CHUNK_POINTS` entries each: elementwise work over many loops'
+    grids done piece by piece stays in cache (two to three times faster
+    than over the whole stack; the same operations on every entry)."""
+    step = max(1, _CHUNK_POINTS // max(cols, 1))
+    return [slice(r0, r0 + step) for r0 in range(0, rows, step)]
 
 
 def _level_residual(argRa, Ra, Rw, w, T, n):
@@ -474,7 +519,12 @@ def _single_delay(totals):
 
 def _delay_factor_L(R, w, T):
     """``L = R e^{-j w T}`` at `w` (R at w = 0)."""
-    x = np.remainder(w * T, 2 * np.pi)
+    wT = w * T
+    # the remainder mod 2 pi; `numpy.fmod` is the same for w T >= 0 (bit
+    # for bit) and costs half as much
+    x = np.fmod(wT, 2 * np.pi)
+    if np.any(np.signbit(x)):
+        x = np.remainder(wT, 2 * np.pi)
     e = np.empty(np.broadcast_shapes(np.shape(R), np.shape(x)), complex)
     e.real = np.cos(x)
     e.imag = -np.sin(x)
@@ -488,9 +538,18 @@ def _delay_factor_L(R, w, T):
 
 def _factor_default(core, T):
     """Default band of a loop R e^{-sT} from the poles' moduli `core`."""
-    lo = min(core.min() if core.size else 1.0, 1.0 / T) / 100
-    hi = 10 * max(core.max() if core.size else 10.0, 1.0 / T)
-    return np.array([lo, max(hi, 10 * lo)])
+    return _factor_defaults(np.array([core.min() if core.size else np.nan]),
+                            np.array([core.max() if core.size else np.nan]),
+                            np.array([T]))[0]
+
+
+def _factor_defaults(cmin, cmax, T):
+    """`_factor_default` of many loops: the smallest and largest pole
+    moduli ``cmin``, ``cmax`` of each (nan: no pole) and the delays
+    ``T``; rows ``(lo, hi)``."""
+    lo = np.minimum(np.where(np.isnan(cmin), 1.0, cmin), 1.0 / T) / 100
+    hi = 10 * np.maximum(np.where(np.isnan(cmax), 10.0, cmax), 1.0 / T)
+    return np.stack([lo, np.maximum(hi, 10 * lo)], axis=1)
 
 
 def _factor_band(lft, T, R_of_w, omega_limits, func):

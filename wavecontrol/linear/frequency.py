@@ -60,6 +60,25 @@ def _feature_values(ev, tau, dt):
     return np.array(feats)
 
 
+def _feature_range(ev, tau, dt):
+    """The smallest and largest `_feature_values` of each of a stack of
+    systems (``ev (P, n)``, ``tau (P, m)``), nan for a system without
+    any: the same moduli (``hypot``, as ``abs`` of one complex number;
+    numpy's vectorised complex ``abs`` may differ in the last bit)."""
+    ev = _s_poles(ev, dt)
+    mag = np.hypot(ev.real, ev.imag)
+    keep = np.isfinite(ev) & (mag > 1e-12)
+    with np.errstate(divide="ignore"):
+        inv = 1.0 / (tau * (dt if dt else 1.0))
+    f = np.concatenate([np.where(keep, mag, np.nan),
+                        np.where(tau > 0, inv, np.nan)], axis=1)
+    none = np.isnan(f)
+    has = ~np.all(none, axis=1)
+    lo = np.min(np.where(none, np.inf, f), axis=1, initial=np.inf)
+    hi = np.max(np.where(none, -np.inf, f), axis=1, initial=-np.inf)
+    return np.where(has, lo, np.nan), np.where(has, hi, np.nan)
+
+
 def _check_limits(omega_limits, dt, func):
     try:
         lim = np.asarray(omega_limits, dtype=float).reshape(-1)
@@ -223,6 +242,48 @@ def _response_data(lft, omega, G, sys, name=None, squeeze=None):
         inputs=list(lft.inputs) or lft.nu, outputs=list(lft.outputs) or
         lft.ny, name=sysname, sysname=sysname, squeeze=squeeze,
         return_magphase=True, plot_type="bode")
+
+
+#: the attributes of a `FrequencyResponseData` made by `_response_data`
+#: (python-control 0.10); `_Responses` clones only objects with these
+_FRD_KEYS = frozenset((
+    "frdata", "omega", "sysname", "plot_phase", "title", "plot_type",
+    "return_magphase", "_return_singvals", "squeeze", "name", "ninputs",
+    "input_index", "noutputs", "output_index", "nstates", "state_index",
+    "dt", "_repr_format", "_ifunc"))
+
+
+class _Responses:
+    """`_response_data` of many systems: the first of each kind (signal
+    names, sizes, timebase) built by python-control, the others cloned
+    from it with their own response, frequencies, name and signal maps
+    (the constructor's checks and name processing cost more than the
+    response of a small system).  A system without a name of its own
+    gets python-control's generic name, built as `_response_data`
+    builds it."""
+
+    def __init__(self):
+        self.templates: dict = {}
+
+    def __call__(self, lft, omega, G, sys):
+        name = getattr(sys, "name", None)
+        key = (tuple(lft.inputs), tuple(lft.outputs), lft.nu, lft.ny,
+               lft.dt if lft.dt else 0)
+        t = self.templates.get(key)
+        if t is None or not isinstance(name, str):
+            frd = _response_data(lft, omega, G, sys)
+            if isinstance(name, str) and set(vars(frd)) == _FRD_KEYS:
+                self.templates[key] = frd
+            return frd
+        new = object.__new__(type(t))
+        new.__dict__.update(vars(t))
+        new.__dict__.update(
+            frdata=np.array(np.moveaxis(G, 0, -1), dtype=complex, ndmin=1),
+            omega=np.array(omega, dtype=float, ndmin=1), name=name,
+            sysname=name, input_index=dict(t.input_index),
+            output_index=dict(t.output_index),
+            state_index=dict(t.state_index))
+        return new
 
 
 # ---------------------------------------------------------------------------

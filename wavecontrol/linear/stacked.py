@@ -18,7 +18,7 @@ __all__: list[str] = []
 #: characteristic matrices up to this size are eliminated entry by entry
 _SMALL = 8
 #: points per chunk (entries of one chunk stay in cache)
-_CHUNK = 65536
+_CHUNK = 16384
 
 
 def _nz(x):
@@ -30,6 +30,19 @@ def _sub(a, b):
     if b is None:
         return a
     return -b if a is None else a - b
+
+
+def _minus(a, t):
+    """``a - t`` (`_sub`) for a complex product ``t`` made for it: written
+    into t when ``a`` is a scalar or has t's shape (no new array; the
+    checks cost less than numpy's own, which a single system's short
+    arrays would feel)."""
+    if type(t) is np.ndarray and t.dtype == np.complex128:
+        if a is None:
+            return np.negative(t, out=t)
+        if getattr(a, "shape", ()) in ((), t.shape):
+            return np.subtract(a, t, out=t)
+    return _sub(a, t)
 
 
 def _where(mask, a, b):
@@ -86,10 +99,10 @@ def _eliminate(M, R):
                 f = M[r][j] * inv
                 for c in range(j + 1, N):
                     if M[j][c] is not None:
-                        M[r][c] = _sub(M[r][c], f * M[j][c])
+                        M[r][c] = _minus(M[r][c], f * M[j][c])
                 for c in range(len(R[j])):
                     if R[j][c] is not None:
-                        R[r][c] = _sub(R[r][c], f * R[j][c])
+                        R[r][c] = _minus(R[r][c], f * R[j][c])
         X: list = [[None] * len(R[0]) for _ in range(N)]
         for j in range(N - 1, -1, -1):
             piv = 0.0 if M[j][j] is None else M[j][j]
@@ -97,7 +110,7 @@ def _eliminate(M, R):
                 acc = R[j][c]
                 for i in range(j + 1, N):
                     if M[j][i] is not None and X[i][c] is not None:
-                        acc = _sub(acc, M[j][i] * X[i][c])
+                        acc = _minus(acc, M[j][i] * X[i][c])
                 X[j][c] = (0.0 if acc is None else acc) / piv
     return X
 
@@ -228,7 +241,7 @@ def _entry_transfer(mats, tau, dt, s):
     for row in X:
         for x in row:
             if x is not None:
-                fin &= np.isfinite(np.broadcast_to(x, shape))
+                np.logical_and(fin, np.isfinite(x), out=fin)
     Y = np.empty(shape + (ny, nu), dtype=complex)
     for y in range(ny):
         for u in range(nu):
@@ -238,9 +251,12 @@ def _entry_transfer(mats, tau, dt, s):
                 g = col(C1, y, i) if i < n else col(D12, y, i - n)
                 if g is not None and X[i][u] is not None:
                     with np.errstate(all="ignore"):
-                        acc = acc + g * X[i][u]
+                        t = np.multiply(g, X[i][u])
+                        acc = np.add(acc, t, out=acc) if \
+                            t.shape == shape else acc + t
             Y[..., y, u] = acc
-    Y[~fin] = np.inf
+    if not fin.all():
+        Y[~fin] = np.inf
     return Y
 
 
