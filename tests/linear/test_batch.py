@@ -450,3 +450,23 @@ def test_members_not_mutated_and_exported():
     assert wc.batch_allmargin is batch_allmargin
     assert wc.batch_frequency_response is batch_frequency_response
     assert wc.batch_stability_margins is batch_stability_margins
+
+
+def test_an_ensemble_is_taken_as_its_members():
+    """`batch_*` of an Ensemble (as a user passes the object whose members
+    they built) equal the single calls on its members, and the ensemble's
+    own methods."""
+    pts = [dict(K=K, L=L) for K, L in ((0.5, 0.2), (1.0, 0.9), (2.0, 0.4))]
+    ens = wc.ensemble(lambda K, L: fopdt_pi(K, 4.0, L)[0], pts)
+    single = [wc.stability_margins(m) for m in ens.members]
+    assert batch_stability_margins(ens) == single
+    assert ens.stability_margins() == single
+    am = batch_allmargin(ens)
+    for m, a in zip(ens.members, am):
+        np.testing.assert_array_equal(a.gain_margins,
+                                      wc.allmargin(m).gain_margins)
+    fr = batch_frequency_response(ens, [0.1, 1.0])
+    for (loop, exact), r in zip((fopdt_pi(p["K"], 4.0, p["L"])
+                                 for p in pts), fr):
+        np.testing.assert_allclose(np.asarray(r.complex).ravel(),
+                                   exact([0.1, 1.0]), rtol=1e-12)

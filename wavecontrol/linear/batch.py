@@ -61,7 +61,7 @@ def batch_frequency_response(
 
     Parameters
     ----------
-    systems : sequence of LinearDelaySystem, DelaySystem or LTI
+    systems : sequence of LinearDelaySystem, DelaySystem or LTI, or Ensemble
         The members (linear, or a `DelaySystem` with a linear or declared
         linear core; non-linear members need their own operating point:
         linearise them first with `wavecontrol.linearize`).  Members may
@@ -159,7 +159,7 @@ def batch_allmargin(systems: Sequence[Any], *,
 
     Parameters
     ----------
-    systems : sequence of LinearDelaySystem, DelaySystem or LTI
+    systems : sequence of LinearDelaySystem, DelaySystem or LTI, or Ensemble
         The loop transfer functions (negative unity feedback assumed),
         linear; one timebase.
     timeout : float or None, optional
@@ -214,7 +214,7 @@ def batch_stability_margins(systems: Sequence[Any], *,
 
     Parameters
     ----------
-    systems : sequence of LinearDelaySystem, DelaySystem or LTI
+    systems : sequence of LinearDelaySystem, DelaySystem or LTI, or Ensemble
         The loop transfer functions, linear; one timebase.
     timeout : float or None, optional
         Time budget of the whole call in seconds (default None: no limit,

@@ -97,7 +97,11 @@ class _Group:
 
 def _members(systems: Any, func: str, siso: bool = False):
     """The LFTs of `systems`, checked: a non-empty sequence of linear
-    (or linearisable-without-operating-point) systems on one timebase."""
+    (or linearisable-without-operating-point) systems on one timebase,
+    or an `Ensemble` (its members)."""
+    from ..ensemble.ensemble import Ensemble
+    if isinstance(systems, Ensemble):
+        systems = systems.members
     if isinstance(systems, (str, bytes, ct.InputOutputSystem)) or \
             hasattr(systems, "__delay_system__") or \
             not hasattr(systems, "__iter__"):
