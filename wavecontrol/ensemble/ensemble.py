@@ -516,6 +516,10 @@ class Ensemble:
                             "members with them)")
 
     # -- frequency domain ----------------------------------------------------
+    def __batch_members__(self) -> list:
+        """The members, for the `batch_*` functions given the ensemble."""
+        return list(self.members)
+
     def frequency_response(self, omega: Any = None) -> Any:
         """The members' frequency responses, vectorised over members
         (`wavecontrol.linear.batch.batch_frequency_response`)."""

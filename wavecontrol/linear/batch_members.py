@@ -99,9 +99,9 @@ def _members(systems: Any, func: str, siso: bool = False):
     """The LFTs of `systems`, checked: a non-empty sequence of linear
     (or linearisable-without-operating-point) systems on one timebase,
     or an `Ensemble` (its members)."""
-    from ..ensemble.ensemble import Ensemble
-    if isinstance(systems, Ensemble):
-        systems = systems.members
+    members = getattr(systems, "__batch_members__", None)
+    if callable(members):            # an Ensemble (a layer above this one)
+        systems = members()
     if isinstance(systems, (str, bytes, ct.InputOutputSystem)) or \
             hasattr(systems, "__delay_system__") or \
             not hasattr(systems, "__iter__"):
