@@ -15,10 +15,14 @@ from ..sim.horizon import zero_delay_gain
 from ..sim.problem import _process_history, _process_timepts
 from ..sim.responses import step_response as _step_response
 from ..sim.simulate import simulate as _simulate
+from ..sim.horizon import REL_BAND
+from ..sim.responses import _timepts
+from ..sim.step_info import _info_options, traces_info
 from ..sim.step_info import step_info as _step_info
 from .members import (as_delay_system, build_members, check_points,
                       check_structure, choose_kind, normalise_systems)
 from ..sweep_run import _Call, _run_dask, _run_local
+from .own_info import info_reason, own_horizon, say
 from .own_steps import _constant, eligible, run_own
 from .results import EnsembleResponseList, info_table
 from .stacked import stack
@@ -427,9 +431,14 @@ class Ensemble:
         x0 = kwargs.pop("initial_state", kwargs.pop("X0", 0.0))
         note = ""
         if _check_steps(steps, "step_response") != "shared":
-            T, opts, note = self._step_own_reason(timepts, kwargs)
-            if not note:
-                return self._step_own(T, x0, opts)
+            if timepts is None or np.ndim(timepts) == 0:
+                R, note = self._step_horizon(timepts, x0, kwargs)
+                if R is not None:
+                    return R
+            else:
+                T, opts, note = self._step_own_reason(timepts, kwargs)
+                if not note:
+                    return self._step_own(T, x0, opts)
             if steps == "own":
                 raise ValueError(f"Ensemble.step_response: steps='own', but "
                                  f"{note}; give steps='auto' or 'shared'")
@@ -441,6 +450,54 @@ class Ensemble:
             out.extend(self._split(r, a, b, traces=True))
         return _stepped(EnsembleResponseList(out, self.points), "shared",
                         note)
+
+    def _horizon_reason(self, options, x0=0.0):
+        """'' when the members' steps on their own horizons (or a final
+        time) can run on their own steps, else why not."""
+        if self.kind != "linear":
+            return "the members' cores are not linear"
+        extra = sorted(set(options) - {"timepts_num"})
+        if extra:
+            return f"the options {extra} are those of the shared step"
+        if x0 is not None and np.any(np.asarray(x0, dtype=object) != 0):
+            return "an initial state is given"
+        u = np.zeros(self._systems[0].ninputs)
+        return eligible(self._systems, self._data, u, 0.0, {}) or \
+            info_reason(self._systems, self._data)
+
+    def _horizons(self, timepts, options, func, rel=REL_BAND):
+        """(the members' `own_horizon` or None, why not) for the
+        automatic horizon (`timepts` None) or a final time."""
+        spec = _timepts(self._systems[0], timepts, options.get(
+            "timepts_num"), func, self._systems[0].ninputs)
+        out = own_horizon(self, spec.final, spec.num, func, rel)
+        if out is None:
+            return None, "members are stiff over their own horizons"
+        say([h[2] for h in out], func)
+        return (spec, out), ""
+
+    def _step_horizon(self, timepts, x0, kwargs):
+        """(step_response on the members' own horizons and steps, '')
+        or (None, why not)."""
+        note = self._horizon_reason(kwargs, x0)
+        if note:
+            return None, note
+        got, note = self._horizons(timepts, kwargs, "step_response")
+        if got is None:
+            return None, note
+        s0 = self._systems[0]
+        labels = [f"From {lab}" for lab in s0.input_labels]
+        out: list = []
+        made: dict = {}
+        for i, (H, r, _, notes) in enumerate(got[1]):
+            N = H.t.size
+            out.append(self._member_response(
+                i, H.t, H.Y[0][:, None, :], H.X[0][:, None, :],
+                np.ones((1, 1, N)),
+                f"Step response for {self._systems[i].name} (member {i})",
+                labels, r.success, "; ".join(notes) or None, made))
+        return _stepped(EnsembleResponseList(out, self.points), "own",
+                        ""), ""
 
     def _step_own_reason(self, timepts, kwargs):
         """(T, the own steps' options, '') for a step response on own
@@ -460,7 +517,7 @@ class Ensemble:
         return T, opts, why
 
     def step_info(self, timepts: Any = None, *, table: bool = False,
-                  **kwargs: Any) -> Any:
+                  steps: str = "auto", **kwargs: Any) -> Any:
         """Every member's `wavecontrol.step_info` figures.
 
         Parameters
@@ -491,6 +548,14 @@ class Ensemble:
         if "final_output" in kwargs or "yfinal" in kwargs:
             raise TypeError("Ensemble.step_info: final_output is not "
                             "supported (each member has its own)")
+        note = ""
+        if _check_steps(steps, "step_info") != "shared":
+            infos, note = self._info_own(timepts, kwargs)
+            if infos is not None:
+                return self._infos(infos, table, "own", "")
+            if steps == "own":
+                raise ValueError(f"Ensemble.step_info: steps='own', but "
+                                 f"{note}; give steps='auto' or 'shared'")
         infos = []
         for a, b in self._chunks():
             sys, _ = self.stacked(a, b)
@@ -506,7 +571,54 @@ class Ensemble:
                 rows = S[i * ny:(i + 1) * ny]
                 infos.append(rows[0][0] if self._systems[a + i].issiso()
                              else rows)
-        return info_table(infos, self.points) if table else infos
+        return self._infos(infos, table, "shared", note)
+
+    def _infos(self, infos, table, path, note):
+        """The figures as a list or a table, with the path that ran
+        (a table: in its ``attrs``)."""
+        if not table:
+            return _stepped(_InfoList(infos), path, note)
+        df = info_table(infos, self.points)
+        df.attrs.update(stepping=path, stepping_note=note)
+        return df
+
+    def _info_own(self, timepts, kwargs):
+        """(every member's step_info on its own steps, '') or (None, why
+        not): on a time vector its samples, else the records of its
+        automatic horizon or of the final time."""
+        extra = sorted(set(kwargs) - {"SettlingTimeThreshold",
+                                      "RiseTimeLimits", "timepts_num"})
+        if extra:
+            return None, f"the options {extra} are those of the shared step"
+        thr, limits = _info_options(kwargs.get("SettlingTimeThreshold",
+                                               0.02),
+                                    kwargs.get("RiseTimeLimits", (0.1, 0.9)))
+        systems = self._systems
+        if timepts is not None and np.ndim(timepts) > 0:
+            if self.kind != "linear":
+                return None, "the members' cores are not linear"
+            T, opts, note = self._step_own_reason(timepts, {})
+            if note:
+                return None, note
+            R = self._step_own(T, 0.0, opts)
+            S = [traces_info(s, np.asarray(r.y).reshape(
+                s.noutputs, s.ninputs, -1), None, None, None, thr, limits,
+                r.t) for s, r in zip(systems, R)]
+        else:
+            note = self._horizon_reason({k: v for k, v in kwargs.items()
+                                         if k == "timepts_num"})
+            if note:
+                return None, note
+            got, note = self._horizons(timepts, kwargs, "step_info",
+                                       rel=min(REL_BAND, thr / 10))
+            if got is None:
+                return None, note
+            spec, out = got
+            S = [traces_info(s, H.Y[0][:, None, :], [r], spec, None, thr,
+                             limits, H.t) for s, (H, r, _, _) in
+                 zip(systems, out)]
+        return [rows[0][0] if s.issiso() else rows
+                for s, rows in zip(systems, S)], ""
 
     @staticmethod
     def _refuse_params(kwargs, func):
@@ -568,6 +680,14 @@ class Ensemble:
         else:
             results, _ = _run_dask(call, points, None, None, bar, None)
         return [res for _, res in results]
+
+
+class _InfoList(list):
+    """The members' step_info figures (a list), with the path that ran
+    (`stepping`, `stepping_note`)."""
+
+    stepping: str
+    stepping_note: str
 
 
 def _check_steps(steps, func):

@@ -80,6 +80,8 @@ _SIDE = (0.5 - _NODES) * 1e-9
 #: the deferred samples are taken when this many pieces wait (in one
 #: pass: a pass over more than fit in the caches is slower)
 SAMPLE_EVERY = 4096
+#: the powers of the monitor's nodes (theta = 0, 1/4, ..., 1)
+_NODE_POWERS = np.linspace(0.0, 1.0, 5)[:, None] ** np.arange(5)
 #: steps this short (relative to the time) are an underflow
 _FLOOR = 10 * np.finfo(float).eps
 
@@ -130,12 +132,19 @@ def eligible(systems, mats, inputs, span, options) -> str:
     extra = sorted(set(options) - OPTIONS)
     if extra:
         return f"the options {extra} are those of the shared step"
-    A = np.array([M[0] for M in mats])
-    lam = np.max(np.abs(np.linalg.eigvals(A)), axis=1) if A.shape[1] else \
-        np.zeros(len(systems))
-    if np.any(lam * span > STIFF_STEPS * _DP.STIFF_HLAMBDA):
+    if np.any(stiff(mats, span)):
         return "members are stiff (explicit steps held by stability)"
     return ""
+
+
+def stiff(mats, span):
+    """Per member, whether its explicit steps over `span` (one for all,
+    or one per member) would be held by stability to more than
+    `STIFF_STEPS` (its largest |eigenvalue| times the span)."""
+    A = np.array([M[0] for M in mats])
+    lam = np.max(np.abs(np.linalg.eigvals(A)), axis=1) if A.shape[1] else \
+        np.zeros(len(mats))
+    return lam * span > STIFF_STEPS * _DP.STIFF_HLAMBDA
 
 
 class OwnSteps:
@@ -153,6 +162,9 @@ class OwnSteps:
         Initial states and the states held before t0.
     timepts : ndarray
         The times of the responses (t0 first, t_end last).
+    t_end : array_like (N,), optional
+        Each member's own end (default: the last of `timepts`, for all);
+        a member's run stops there (its samples past it stay NaN).
     rtol, atol, max_step, max_steps, max_abs, max_breakpoints
         As `simulate` takes them, per member.
 
@@ -168,7 +180,7 @@ class OwnSteps:
 
     def __init__(self, systems, mats, u, x0, xh, timepts, *, rtol=1e-6,
                  atol=1e-9, max_step=np.inf, max_steps=1_000_000,
-                 max_abs=1e12, max_breakpoints=500):
+                 max_abs=1e12, max_breakpoints=500, t_end=None):
         s0 = systems[0]
         ny, nu = s0.noutputs, s0.ninputs
         A, B, C, D = (np.array([M[k] for M in mats], dtype=float)
@@ -193,7 +205,9 @@ class OwnSteps:
             self.N, _JP, -1).transpose(1, 2, 0))        # (6, m m, N)
         self.kry = np.ascontiguousarray(kry.transpose(1, 3, 2, 0))
         self.T = np.asarray(timepts, dtype=float)
-        self.t0, self.t_end = float(self.T[0]), float(self.T[-1])
+        self.t0 = float(self.T[0])
+        self.t_end = np.broadcast_to(np.asarray(
+            self.T[-1] if t_end is None else t_end, dtype=float), (self.N,))
         self.rtol, self.atol = float(rtol), float(atol)
         self.max_step, self.max_steps = float(max_step), int(max_steps)
         self.max_abs = float(max_abs)
@@ -206,6 +220,10 @@ class OwnSteps:
         self._XY = np.full((self.N * self.T.size, self.n + ny), np.nan)
         self._pieces: list = []
         self._pending = 0
+        #: called after every accepted step with (rows, ta, t_new, node
+        #: values (k, n + ny, 5): the states then the outputs at
+        #: `NODES`); it returns the rows to end there (or None)
+        self.on_step = None
 
     # -- the breakpoints and the delay lines -------------------------------
     def _breakpoints(self, max_count):
@@ -213,13 +231,14 @@ class OwnSteps:
         `BreakpointSchedule`: those within rounding of t_end dropped),
         then t_end, then inf."""
         t0, t_end = self.t0, self.t_end
-        end_tol = 1e-12 * max(1.0, abs(t_end))
-        rows = [b[(b > t0) & (b < t_end - end_tol)] for b in
-                _member_breakpoints(t0, t_end, self.tau, max_count)]
+        end_tol = 1e-12 * np.maximum(1.0, np.abs(t_end))
+        rows = [b[(b > t0) & (b < e - tol)] for b, e, tol in zip(
+            _member_breakpoints(t0, t_end, self.tau, max_count), t_end,
+            end_tol)]
         out = np.full((self.N, max(r.size for r in rows) + 2), np.inf)
         for k, r in enumerate(rows):
             out[k, :r.size] = r
-            out[k, r.size] = t_end
+            out[k, r.size] = t_end[k]
         return out
 
     def _history(self, xh):
@@ -376,9 +395,15 @@ class OwnSteps:
             self._XY[i::nT] = np.concatenate([self.x0, y0], axis=1)
         self.k1 = k1
         self.at_bp = np.zeros(self.N, dtype=bool)
-        self.h = np.minimum(initial_steps(
-            self.x0, k1, self.t0, self.t_end, rtol=self.rtol,
-            atol=self.atol), self.max_step)
+        # (per distinct end: the first step is within a tenth of the span)
+        ends, which = np.unique(self.t_end, return_inverse=True)
+        h = np.empty(self.N)
+        for e, end in enumerate(ends):
+            sel = np.asarray(which).reshape(-1) == e
+            h[sel] = initial_steps(self.x0[sel], k1[sel], self.t0,
+                                   float(end), rtol=self.rtol,
+                                   atol=self.atol)
+        self.h = np.minimum(h, self.max_step)
 
     def _stages(self, work, ta, xa, ha):
         """One Dormand-Prince step of the working members from (ta, xa)
@@ -581,6 +606,21 @@ class OwnSteps:
                 break
             self.bp_i[rows[hit]] += 1
         self._check(rows, t_new, x_new)
+        if self.on_step is not None:
+            self._step_done(rows, ta, t_new, cf, x_new)
+
+    def _step_done(self, rows, ta, t_new, cf, x_new):
+        """`on_step` with the accepted steps' states and outputs at the
+        nodes, as the single run's monitor gets them (the step's end
+        values exactly), and the rows it ends finished there."""
+        V = np.einsum("qi,ikc->kcq", _NODE_POWERS, cf)
+        n = self.n
+        V[:, :n, -1] = x_new
+        V[:, n:, -1] = np.einsum("kij,kj->ki", self.Cy[rows], x_new) + \
+            self.dyu[rows]
+        stop = self.on_step(rows, ta, t_new, V)
+        if stop is not None and len(stop):
+            self.done[stop] = True
 
     def _check(self, rows, t_new, x_new):
         """Members past max_abs fail (also on their last step, as their
@@ -593,7 +633,7 @@ class OwnSteps:
                            f"{xmax[k]:.3g} > max_abs = {self.max_abs:.3g} "
                            "at t = {t:.6g}; the response is returned up "
                            "to that time")
-        self.done[rows[t_new >= self.t_end]] = True
+        self.done[rows[t_new >= self.t_end[rows]]] = True
         if self.nacc[rows].max() >= self.max_steps:
             over = (self.nacc[rows] >= self.max_steps) & ~self.done[rows]
             self._fail(rows[over], f"stopped at t = {{t:.6g}} after "
@@ -686,42 +726,48 @@ class _Working:
 
 
 def _member_breakpoints(t0, t_end, tau, max_count):
-    """Each member's `propagate_breakpoints` (level 5), as its single run
-    computes it: one propagation per distinct set of delays (the members
-    sharing it get the same times), never one scaled schedule for all
-    (its merge tolerance would follow the smallest delay of the ensemble
-    and merge away the levels of the others); the sets of one distinct
-    delay all at once (`_multiples`)."""
-    sets, which = np.unique(tau, axis=0, return_inverse=True)
+    """Each member's `propagate_breakpoints` (level 5) on [t0, its
+    t_end (N,)], as its single run computes it: one propagation per
+    distinct set of delays and end (the members sharing them get the same
+    times), never one scaled schedule for all (its merge tolerance would
+    follow the smallest delay of the ensemble and merge away the levels
+    of the others); the sets of one distinct delay all at once
+    (`_multiples`)."""
+    t_end = np.broadcast_to(np.asarray(t_end, dtype=float), (len(tau),))
+    sets, which = np.unique(np.column_stack([tau, t_end]), axis=0,
+                            return_inverse=True)
     which = np.asarray(which).reshape(-1)
+    sets, ends = sets[:, :-1], sets[:, -1]
     one = np.all(sets == sets[:, :1], axis=1) & (sets[:, 0] > 0) & \
         np.isfinite(sets[:, 0])
     own = [np.empty(0)] * len(sets)
     for i, b in zip(np.flatnonzero(one), _multiples(
-            t0, t_end, sets[one, 0], max_count)):
+            t0, ends[one], sets[one, 0], max_count)):
         own[i] = b
     for i in np.flatnonzero(~one):
-        own[i] = propagate_breakpoints(t0, t_end, sets[i], neutral=False,
-                                       max_level=5, max_count=max_count)
+        own[i] = propagate_breakpoints(t0, float(ends[i]), sets[i],
+                                       neutral=False, max_level=5,
+                                       max_count=max_count)
     return [own[i] for i in which]
 
 
 def _multiples(t0, t_end, d, max_count):
-    """`propagate_breakpoints` (level 5) of single positive delays d (S,),
-    all at once: the sums d, d + d, ... level by level, kept while within
-    the span and `max_count`, merged where closer than its tolerance."""
-    span = t_end - t0
-    if span <= 0 or not d.size:
-        return [np.empty(0)] * d.size
+    """`propagate_breakpoints` (level 5) of single positive delays d (S,)
+    on [t0, t_end (S,)], all at once: the sums d, d + d, ... level by
+    level, kept while within the span and `max_count`, merged where
+    closer than its tolerance."""
+    span = (t_end - t0)[:, None]
+    if not d.size:
+        return []
     lev = np.empty((d.size, 5))
     a = np.zeros(d.size)
     for j in range(5):
         a = a + d
         lev[:, j] = a
-    keep = (lev <= span * (1 + 1e-14)) & (d <= span)[:, None] & (
-        np.arange(5) < max_count)
+    keep = (lev <= span * (1 + 1e-14)) & (d[:, None] <= span) & (
+        np.arange(5) < max_count) & (span > 0)
     keep = np.logical_and.accumulate(keep, axis=1)
-    tol = 1e-12 * max(span, 1.0)
+    tol = 1e-12 * np.maximum(span, 1.0)
     keep[:, 1:] &= np.diff(lev, axis=1) > tol
     return [t0 + r[k] for r, k in zip(lev, keep)]
 
@@ -731,11 +777,14 @@ def _multiples(t0, t_end, d, max_count):
 OWN_CHUNK = 4096
 
 
-def run_own(systems, mats, u, x0, xh, T, options) -> tuple:
+def run_own(systems, mats, u, x0, xh, T, options, *, t_end=None,
+            watch=None) -> tuple:
     """The own-steps runs of all members (chunks of `OWN_CHUNK`): (X (N,
     nstates, len T), Y (N, noutputs, len T), success (N,), messages),
     NaN past where a member stopped.  `options`: `simulate`'s, checked
-    by it (only `OPTIONS`)."""
+    by it (only `OPTIONS`).  `t_end` (N,): each member's own end
+    (default T[-1]); `watch(a, b)`: the `OwnSteps.on_step` of the members
+    a..b-1 (their rows counted from a)."""
     from ..sim.simulate import _checked_options
     kw = dict(rtol=1e-6, atol=1e-9, max_step=np.inf, max_abs=1e12,
               max_steps=1_000_000, max_breakpoints=500)
@@ -748,10 +797,14 @@ def run_own(systems, mats, u, x0, xh, T, options) -> tuple:
     runs = []
     for a in range(0, len(systems), OWN_CHUNK):
         sl = slice(a, a + OWN_CHUNK)
-        runs.append(OwnSteps(
+        own = OwnSteps(
             systems[sl], mats[sl], u, x0[sl], xh[sl], T, rtol=rtol,
             atol=atol, max_step=max_step, max_steps=max_steps,
-            max_abs=max_abs, max_breakpoints=max_bps).run())
+            max_abs=max_abs, max_breakpoints=max_bps,
+            t_end=None if t_end is None else t_end[sl])
+        if watch is not None:
+            own.on_step = watch(a, min(a + OWN_CHUNK, len(systems)))
+        runs.append(own.run())
     if len(runs) == 1:
         o = runs[0]
         return o.X, o.Y, o.success, o.messages

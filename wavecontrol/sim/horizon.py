@@ -524,9 +524,7 @@ def run_to_horizon(sys, runs, final_time, num, func, *, rtol,
     if timing is not None:
         tlaw = sys.with_delays(sys.delays)     # the laws' bounds
         tau = np.asarray(tlaw.delays, dtype=float)
-    tmax = float(tau.max()) if tau.size else 0.0
-    tmin = float(tau.min()) if tau.size else np.inf
-    dead = float(min(tau.sum(), 5 * tmax)) if tau.size else 0.0
+    tmax, tmin, dead = horizon_delays(tau)
     t_min = -np.inf
     tol = dict(rtol=rtol, atol=atol)
     for r in runs:
@@ -538,10 +536,7 @@ def run_to_horizon(sys, runs, final_time, num, func, *, rtol,
         if neutral:
             cap = min(cap, 0.99 * MAX_STEPS * tmin)
         while True:
-            floor = 10 * (atol + rtol * np.where(np.isfinite(r.final),
-                                                 np.abs(r.final), 1.0))
-            st = Settling(0.0, r.final, ramp=r.ramp, dwell=tmax,
-                          start=2 * dead - r.shift, floor=floor, rel=rel)
+            st = run_settling(r, tmax, dead, rtol, atol, rel)
             _monitored(sys, r, cap, st, tol, t_min - r.shift)
             if r.reason is None and r.success and timing is not None \
                     and cap < 1e4 * tmax:
@@ -549,6 +544,34 @@ def run_to_horizon(sys, runs, final_time, num, func, *, rtol,
                 continue
             break
         t_min = max(t_min, r.shift + r.record.t_end)
+    return horizon_grid(sys, runs, final_time, num, tol)
+
+
+def horizon_delays(tau):
+    """(longest, shortest delay, dead time) of the delays `tau` for the
+    automatic horizon (the dead time: their sum, at most 5 times the
+    longest)."""
+    tmax = float(tau.max()) if tau.size else 0.0
+    tmin = float(tau.min()) if tau.size else np.inf
+    dead = float(min(tau.sum(), 5 * tmax)) if tau.size else 0.0
+    return tmax, tmin, dead
+
+
+def run_settling(r, tmax, dead, rtol, atol, rel):
+    """The `Settling` that watches run r: in the band for at least the
+    longest delay, no decision before twice the dead time, the band no
+    narrower than 10 times the integration's tolerance."""
+    floor = 10 * (atol + rtol * np.where(np.isfinite(r.final),
+                                         np.abs(r.final), 1.0))
+    return Settling(0.0, r.final, ramp=r.ramp, dwell=tmax,
+                    start=2 * dead - r.shift, floor=floor, rel=rel)
+
+
+def horizon_grid(sys, runs, final_time, num, tol):
+    """The shared horizon of runs that have their records (a given
+    `final_time`, else where the last stopped; runs that stopped earlier
+    extended to it) and the grid of `num` points (or `grid_count`'s) with
+    every run's outputs and states on it."""
     T_f = final_time if final_time is not None else max(
         r.shift + r.record.t_end for r in runs)
     if final_time is None and all(r.still for r in runs):
@@ -710,15 +733,27 @@ def auto_runs(sys, runs, spec, func, *, rtol, atol, rel=REL_BAND):
         res = run_to_horizon(sys, runs, spec.final, spec.num, func,
                              rtol=rtol, atol=atol, rel=rel,
                              neutral=bool(neutral))
-    T_f = float(res.t[-1])
-    notes = []
+    said, notes = horizon_notes(sys, runs, float(res.t[-1]), given, func)
+    for text, category in said:
+        warnings.warn(text, category, stacklevel=4)
+    if res.note:
+        notes.append(res.note)
+    res.success = all(r.success for r in runs)
+    res.message = "; ".join(notes) or None
+    return res
+
+
+def horizon_notes(sys, runs, T_f, given, func):
+    """(warnings [(text, category)], notes) of runs on a horizon T_f:
+    the runs that stopped, and (not `given`) whether the response
+    settled."""
+    notes, said = [], []
     for r in runs:
         if not r.success:
-            warnings.warn(f"{func}: the simulation of '{sys.name}' stopped "
-                          f"at t = {r.record.t_end if r.record else T_f:g} "
-                          f"({r.message}); the rest of the response is NaN "
-                          "(give a shorter timepts)", RuntimeWarning,
-                          stacklevel=4)
+            said.append((f"{func}: the simulation of '{sys.name}' stopped "
+                         f"at t = {r.record.t_end if r.record else T_f:g} "
+                         f"({r.message}); the rest of the response is NaN "
+                         "(give a shorter timepts)", RuntimeWarning))
             notes.append(r.message)
     if not given:
         why = {r.reason for r in runs if r.success}
@@ -740,12 +775,8 @@ def auto_runs(sys, runs, spec, func, *, rtol, atol, rel=REL_BAND):
         else:
             msg = ""
         if msg:
-            warnings.warn(f"{func}: {msg}", UserWarning, stacklevel=4)
+            said.append((f"{func}: {msg}", UserWarning))
             notes.append(msg)
         else:
             notes.append(f"automatic horizon: settled by T = {T_f:.4g}")
-    if res.note:
-        notes.append(res.note)
-    res.success = all(r.success for r in runs)
-    res.message = "; ".join(notes) or None
-    return res
+    return said, notes

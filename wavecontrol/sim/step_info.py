@@ -251,6 +251,13 @@ def _system_info(sys, T, T_num, yfinal, params, thr, limits):
     t, Y, _, _, _, _, _, runs = _step_traces(sys, spec, 0.0, None, None,
                                              params, None, None, None, func,
                                              rel=rel)
+    return traces_info(sys, Y, runs, spec, yfinal, thr, limits, t)
+
+
+def traces_info(sys, Y, runs, spec, yfinal, thr, limits, t):
+    """`_system_info`'s figures of step traces Y (ny, nu, len t): on the
+    records of the `runs` (the automatic horizon or a final time `spec`),
+    or (`runs` None) on the samples t."""
     ny, nu = Y.shape[:2]
     Yf = _final_given(yfinal, ny, nu)
     if Yf is None:
