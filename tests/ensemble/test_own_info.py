@@ -44,6 +44,12 @@ def assert_same_response(r, ref):
     assert r.message == ref.message and r.success == ref.success
 
 
+def single_response(m):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return wc.step_response(m)
+
+
 def single_info(m, *args, **kwargs):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -125,10 +131,7 @@ def test_members_that_do_not_settle_say_what_their_single_calls_say():
     texts = [str(w.message) for w in got]
     assert any("2 members (1, 2)" in t for t in texts)
     for m, r in zip(members, R):
-        with warnings.catch_warnings(record=True):
-            warnings.simplefilter("always")
-            ref = wc.step_response(m)
-        assert_same_response(r, ref)
+        assert_same_response(r, single_response(m))
     assert "did not settle" in R[1].message
     assert "grows without bound" in R[2].message
     with pytest.warns(UserWarning):
@@ -150,10 +153,7 @@ def test_the_budget_of_steps_is_the_single_runs(monkeypatch):
     with pytest.warns(UserWarning, match="budget"):
         R = ens.step_response()
     for m, r in zip(members, R):
-        with warnings.catch_warnings(record=True):
-            warnings.simplefilter("always")
-            ref = wc.step_response(m)
-        assert_same_response(r, ref)
+        assert_same_response(r, single_response(m))
     assert "budget" in R[1].message
 
 
