@@ -415,12 +415,19 @@ class Ensemble:
 
         Notes
         -----
-        Without `timepts` (the automatic horizon) the shared step runs:
-        each chunk runs until all its members have settled, and the
+        Without `timepts` (the automatic horizon) or with a final time,
+        members on their own steps (single-input, outputs not read from
+        the delay lines, zero initial state, only the option
+        ``timepts_num``) each run to their own horizon and get their own
+        grid, as their single `wavecontrol.step_response` calls
+        (`wavecontrol.ensemble.own_info`; the grid's times agree to the
+        steps' rounding drift, 1e-6 relative at most).  On the shared
+        step each chunk runs until all its members have settled, and the
         members of a chunk share that horizon (and grid), which may be
         longer than their own.  ``input_indices``, ``output_indices`` and
         ``params`` are not supported (refused).  The result's
-        ``stepping`` says which path ran.
+        ``stepping`` says which path ran, ``stepping_note`` why 'auto'
+        took the shared step.
         """
         self._refuse_params(kwargs, "step_response")
         for bad in ("input_indices", "output_indices", "input", "output"):
@@ -524,23 +531,40 @@ class Ensemble:
         ----------
         timepts : array_like or float, optional
             As `wavecontrol.step_info` (default: the automatic horizon of
-            each chunk).
+            each member on its own steps, of each chunk on the shared
+            step).
         table : bool, optional
             Return a pandas DataFrame (one row per member, or per member,
             output and input for MIMO members; columns 'member', the
             points' parameters, the figures) instead of a list.
+        steps : {'auto', 'own', 'shared'}, optional
+            'auto' (default): each member on its own steps where all
+            members allow it (as `step_response`), else the shared step;
+            'own': the own steps or an error saying why not; 'shared':
+            one step shared by the members of each chunk.
         **kwargs
             ``SettlingTimeThreshold``, ``RiseTimeLimits``, ``timepts_num``.
 
         Returns
         -------
         list or pandas.DataFrame
-            Per member, what `wavecontrol.step_info` returns for it.
+            Per member, what `wavecontrol.step_info` returns for it.  The
+            list's ``stepping`` (a table: its ``attrs['stepping']``) says
+            which path ran, ``stepping_note`` why 'auto' took the shared
+            step.
 
         Notes
         -----
-        The final values are each member's DC gain (delays set to zero)
-        for linear members, else the settled response.
+        On the own steps each member's figures are those of its single
+        `wavecontrol.step_info` call: its own horizon (or the final time)
+        and its own steps' dense output (`wavecontrol.ensemble.own_info`),
+        or its samples of a time vector; they agree to about 1e-12
+        (measured), figures at the end of a growing response to the
+        steps' rounding drift.  On the shared step the final values are
+        each member's DC gain (delays set to zero) for linear members,
+        else the settled response, and the figures are those of the
+        chunk's shared steps and horizon (within the integration
+        tolerance of the single calls).
         """
         if not isinstance(table, (bool, np.bool_)):
             raise TypeError(f"table must be True or False; got {table!r}")
