@@ -183,6 +183,23 @@ def test_fallbacks_say_why_and_agree_with_the_single_calls():
                                           for s in fo.step_info()]
 
 
+def test_aliases_and_the_number_of_points():
+    pts = random_points(3, seed=21)
+    ens = wc.ensemble(fopdt_pi, pts)
+    S = ens.step_info(T=30.0)
+    assert S.stepping == "own"
+    R = ens.step_response(T=25.0, T_num=77)
+    assert R.stepping == "own"
+    for m, s, r in zip(ens.members, S, R):
+        assert_same_info(s, single_info(m, 30.0), 1e-9)
+        ref = wc.step_response(m, 25.0, timepts_num=77)
+        assert r.t.size == 77
+        np.testing.assert_array_equal(r.t, ref.t)       # the final time
+        assert np.max(np.abs(r.y - ref.y)) < 1e-9
+    with pytest.raises(TypeError, match="give timepts or T, not both"):
+        ens.step_info(10.0, T=10.0)
+
+
 def test_shared_step_is_kept():
     pts = random_points(3, seed=8)
     ens = wc.ensemble(fopdt_pi, pts)

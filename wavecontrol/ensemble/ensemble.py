@@ -436,6 +436,7 @@ class Ensemble:
                                 "supported; select the traces of the "
                                 "members' responses instead")
         x0 = kwargs.pop("initial_state", kwargs.pop("X0", 0.0))
+        timepts = _aliases(timepts, kwargs, "step_response")
         note = ""
         if _check_steps(steps, "step_response") != "shared":
             if timepts is None or np.ndim(timepts) == 0:
@@ -572,6 +573,7 @@ class Ensemble:
         if "final_output" in kwargs or "yfinal" in kwargs:
             raise TypeError("Ensemble.step_info: final_output is not "
                             "supported (each member has its own)")
+        timepts = _aliases(timepts, kwargs, "step_info")
         note = ""
         if _check_steps(steps, "step_info") != "shared":
             infos, note = self._info_own(timepts, kwargs)
@@ -712,6 +714,23 @@ class _InfoList(list):
 
     stepping: str
     stepping_note: str
+
+
+def _aliases(timepts, kwargs, func):
+    """timepts, with python-control's aliases ``T`` and ``T_num`` taken
+    from kwargs (``T_num`` as ``timepts_num``)."""
+    for alias, name in (("T", "timepts"), ("T_num", "timepts_num")):
+        if alias in kwargs:
+            if (timepts is not None) if name == "timepts" else \
+                    name in kwargs:
+                raise TypeError(f"Ensemble.{func}: give {name} or {alias}, "
+                                "not both")
+            value = kwargs.pop(alias)
+            if name == "timepts":
+                timepts = value
+            else:
+                kwargs[name] = value
+    return timepts
 
 
 def _check_steps(steps, func):
