@@ -196,6 +196,10 @@ def test_aliases_and_the_number_of_points():
         assert r.t.size == 77
         np.testing.assert_array_equal(r.t, ref.t)       # the final time
         assert np.max(np.abs(r.y - ref.y)) < 1e-9
+    R = ens.step_response(rtol=1e-9, atol=1e-12)
+    assert R.stepping == "own"
+    for m, r in zip(ens.members, R):
+        assert_same_response(r, wc.step_response(m, rtol=1e-9, atol=1e-12))
     with pytest.raises(TypeError, match="give timepts or T, not both"):
         ens.step_info(10.0, T=10.0)
 

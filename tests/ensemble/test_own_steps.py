@@ -163,11 +163,11 @@ def test_step_response_options_of_the_shared_step():
     # (without timepts: the members' own horizons, tests/ensemble/
     # test_own_info.py)
     ens = wc.ensemble(fopdt_pi, random_points(2, seed=6))
-    R = ens.step_response(rtol=1e-7)
-    assert R.stepping == "shared" and "rtol" in R.stepping_note
+    R = ens.step_response(history=0.0)
+    assert R.stepping == "shared" and "history" in R.stepping_note
     with pytest.raises(ValueError, match="steps='own', but the options "
-                       r"\['rtol'\]"):
-        ens.step_response(steps="own", rtol=1e-7)
+                       r"\['history'\]"):
+        ens.step_response(steps="own", history=0.0)
     R = ens.step_response(T60, timepts_num=None, steps="auto")
     assert R.stepping == "shared" and "timepts_num" in R.stepping_note
 

@@ -417,8 +417,8 @@ class Ensemble:
         -----
         Without `timepts` (the automatic horizon) or with a final time,
         members on their own steps (single-input, outputs not read from
-        the delay lines, zero initial state, only the option
-        ``timepts_num``) each run to their own horizon and get their own
+        the delay lines, zero initial state, only the options
+        ``timepts_num``, ``rtol``, ``atol``) each run to their own horizon and get their own
         grid, as their single `wavecontrol.step_response` calls
         (`wavecontrol.ensemble.own_info`; the grid's times agree to the
         steps' rounding drift, 1e-6 relative at most).  On the shared
@@ -464,7 +464,7 @@ class Ensemble:
         time) can run on their own steps, else why not."""
         if self.kind != "linear":
             return "the members' cores are not linear"
-        extra = sorted(set(options) - {"timepts_num"})
+        extra = sorted(set(options) - {"timepts_num", "rtol", "atol"})
         if extra:
             return f"the options {extra} are those of the shared step"
         if x0 is not None and np.any(np.asarray(x0, dtype=object) != 0):
@@ -478,7 +478,8 @@ class Ensemble:
         automatic horizon (`timepts` None) or a final time."""
         spec = _timepts(self._systems[0], timepts, options.get(
             "timepts_num"), func, self._systems[0].ninputs)
-        out = own_horizon(self, spec.final, spec.num, func, rel)
+        out = own_horizon(self, spec.final, spec.num, func, rel, tol={
+            k: options[k] for k in ("rtol", "atol") if k in options})
         if out is None:
             return None, "members are stiff over their own horizons"
         say([h[2] for h in out], func)

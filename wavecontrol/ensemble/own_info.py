@@ -73,12 +73,16 @@ class _Watch:
         return on_step
 
 
-def own_horizon(ens, final, num, func, rel=REL_BAND):
+def own_horizon(ens, final, num, func, rel=REL_BAND, tol=None):
     """Every member's step on its automatic horizon (`final` None) or to
     the final time `final`, on its own steps, on a grid of `num` points
     (None: as the single run chooses): per member (its `Horizon` (grid,
     outputs, states), its run, its warnings and notes), or None when a
-    member is stiff over its own horizon."""
+    member is stiff over its own horizon.  `tol`: the options ``rtol``,
+    ``atol`` (None: the single run's defaults)."""
+    given = tol or {}
+    tol = {k: given[k] if given.get(k) is not None else v
+           for k, v in (("rtol", _RTOL), ("atol", _ATOL))}
     systems, mats = ens._systems, ens._data
     N = len(systems)
     runs, monitors, ends = [], [], np.empty(N)
@@ -87,7 +91,7 @@ def own_horizon(ens, final, num, func, rel=REL_BAND):
         r = Run(dict(), G0[:, 0].copy(), ramp=root0)
         tmax, _, dead = horizon_delays(np.asarray(s.delays, dtype=float))
         st = None if final is not None else run_settling(
-            r, tmax, dead, _RTOL, _ATOL, rel)
+            r, tmax, dead, tol["rtol"], tol["atol"], rel)
         ends[i] = final if final is not None else 1e9 * max(1.0, tmax)
         runs.append((r, st))
         monitors.append(HorizonMonitor(DenseRecord(s.nstates, s.noutputs),
@@ -96,9 +100,8 @@ def own_horizon(ens, final, num, func, rel=REL_BAND):
     x0, xh = ens._own_states(T, 0.0, None)
     watch = _Watch(monitors, systems[0].nstates)
     _, _, success, messages = run_own(systems, mats, np.ones(1), x0, xh, T,
-                                      {}, t_end=ends, watch=watch)
+                                      tol, t_end=ends, watch=watch)
     out = []
-    tol = dict(rtol=_RTOL, atol=_ATOL)
     for i, ((r, st), mon) in enumerate(zip(runs, monitors)):
         rec = mon.record
         r.record, r.success = rec, bool(success[i])
