@@ -242,3 +242,26 @@ def test_error_paths_are_the_single_calls():
     members = list(ens.members)
     ens.step_info()
     assert list(ens.members) == members         # nothing mutated
+
+
+def test_an_integrator_and_a_member_that_never_moves():
+    # an integrator (no DC gain: the single run watches for a ramp) and a
+    # member whose output the step never reaches (shown over 5 time units)
+    integrator = wc.DelaySystem(ct.ss(
+        [[0, 0], [0, -1]], [[0, 1.0], [0, 0]], [[1, 0], [0, 0]],
+        [[0, 0], [1, 0]]), [0.5])
+    still = wc.DelaySystem(ct.ss(
+        [[-1, 0], [0, -2]], [[0, 0], [0, 0]], [[1, 0], [0, 0]],
+        [[0, 0], [1, 0]]), [0.3])
+    members = [integrator, still, oscillator(1.0, 0.2, zeta=0.6)]
+    ens = wc.ensemble(members)
+    R = ens.step_response()
+    S = ens.step_info()
+    assert R.stepping == S.stepping == "own"
+    for m, r, s in zip(members, R, S):
+        assert_same_response(r, single_response(m))
+        assert_same_info(s, single_info(m), 1e-9)
+    # the integrator's ramp: y = t - 0.5 after its delay
+    np.testing.assert_allclose(R[0].y[0, 0, -1], R[0].t[-1] - 0.5,
+                               rtol=1e-9)
+    assert R[1].t[-1] == 5.0 and np.all(R[1].y == 0)
