@@ -129,13 +129,15 @@ def test_members_that_do_not_settle_say_what_their_single_calls_say():
         R = ens.step_response()
     assert R.stepping == "own"
     texts = [str(w.message) for w in got]
+    assert all(w.filename == __file__ for w in got)     # the caller's line
     assert any("2 members (1, 2)" in t for t in texts)
     for m, r in zip(members, R):
         assert_same_response(r, single_response(m))
     assert "did not settle" in R[1].message
     assert "grows without bound" in R[2].message
-    with pytest.warns(UserWarning):
+    with pytest.warns(UserWarning) as got:
         S = ens.step_info()
+    assert all(w.filename == __file__ for w in got)
     for m, s in zip(members[:2], S):
         assert_same_info(s, single_info(m), 1e-9)
     # the growing member's extremes are at its end, which moves with the

@@ -129,7 +129,9 @@ def own_horizon(ens, final, num, func, rel=REL_BAND, tol=None):
 
 def say(said, func):
     """The members' warnings (lists of (text, category)), one per
-    category: how many members, which, and the first one's text."""
+    category: how many members, which, and the first one's text
+    (attributed to the caller of the `Ensemble` method: the method,
+    `_horizons`'s caller and `_horizons` are between)."""
     import warnings
     by: dict = {}
     for i, items in enumerate(said):
@@ -141,4 +143,4 @@ def say(said, func):
                                                 else "")
         warnings.warn(f"Ensemble.{func}: {len(who)} members ({few}): "
                       f"member {who[0]}: {hits[0][1]}", category,
-                      stacklevel=4)
+                      stacklevel=5)
