@@ -15,10 +15,14 @@ from ..sim.horizon import zero_delay_gain
 from ..sim.problem import _process_history, _process_timepts
 from ..sim.responses import step_response as _step_response
 from ..sim.simulate import simulate as _simulate
+from ..sim.horizon import REL_BAND
+from ..sim.responses import _timepts
+from ..sim.step_info import _info_options, traces_info
 from ..sim.step_info import step_info as _step_info
 from .members import (as_delay_system, build_members, check_points,
                       check_structure, choose_kind, normalise_systems)
 from ..sweep_run import _Call, _run_dask, _run_local
+from .own_info import info_reason, own_horizon, say
 from .own_steps import _constant, eligible, run_own
 from .results import EnsembleResponseList, info_table
 from .stacked import stack
@@ -411,12 +415,19 @@ class Ensemble:
 
         Notes
         -----
-        Without `timepts` (the automatic horizon) the shared step runs:
-        each chunk runs until all its members have settled, and the
+        Without `timepts` (the automatic horizon) or with a final time,
+        members on their own steps (single-input, outputs not read from
+        the delay lines, zero initial state, only the options
+        ``timepts_num``, ``rtol``, ``atol``) each run to their own horizon and get their own
+        grid, as their single `wavecontrol.step_response` calls
+        (`wavecontrol.ensemble.own_info`; the grid's times agree to the
+        steps' rounding drift, 1e-6 relative at most).  On the shared
+        step each chunk runs until all its members have settled, and the
         members of a chunk share that horizon (and grid), which may be
         longer than their own.  ``input_indices``, ``output_indices`` and
         ``params`` are not supported (refused).  The result's
-        ``stepping`` says which path ran.
+        ``stepping`` says which path ran, ``stepping_note`` why 'auto'
+        took the shared step.
         """
         self._refuse_params(kwargs, "step_response")
         for bad in ("input_indices", "output_indices", "input", "output"):
@@ -425,11 +436,17 @@ class Ensemble:
                                 "supported; select the traces of the "
                                 "members' responses instead")
         x0 = kwargs.pop("initial_state", kwargs.pop("X0", 0.0))
+        timepts = _aliases(timepts, kwargs, "step_response")
         note = ""
         if _check_steps(steps, "step_response") != "shared":
-            T, opts, note = self._step_own_reason(timepts, kwargs)
-            if not note:
-                return self._step_own(T, x0, opts)
+            if timepts is None or np.ndim(timepts) == 0:
+                R, note = self._step_horizon(timepts, x0, kwargs)
+                if R is not None:
+                    return R
+            else:
+                T, opts, note = self._step_own_reason(timepts, kwargs)
+                if not note:
+                    return self._step_own(T, x0, opts)
             if steps == "own":
                 raise ValueError(f"Ensemble.step_response: steps='own', but "
                                  f"{note}; give steps='auto' or 'shared'")
@@ -441,6 +458,55 @@ class Ensemble:
             out.extend(self._split(r, a, b, traces=True))
         return _stepped(EnsembleResponseList(out, self.points), "shared",
                         note)
+
+    def _horizon_reason(self, options, x0=0.0):
+        """'' when the members' steps on their own horizons (or a final
+        time) can run on their own steps, else why not."""
+        if self.kind != "linear":
+            return "the members' cores are not linear"
+        extra = sorted(set(options) - {"timepts_num", "rtol", "atol"})
+        if extra:
+            return f"the options {extra} are those of the shared step"
+        if x0 is not None and np.any(np.asarray(x0, dtype=object) != 0):
+            return "an initial state is given"
+        u = np.zeros(self._systems[0].ninputs)
+        return eligible(self._systems, self._data, u, 0.0, {}) or \
+            info_reason(self._systems, self._data)
+
+    def _horizons(self, timepts, options, func, rel=REL_BAND):
+        """(the members' `own_horizon` or None, why not) for the
+        automatic horizon (`timepts` None) or a final time."""
+        spec = _timepts(self._systems[0], timepts, options.get(
+            "timepts_num"), func, self._systems[0].ninputs)
+        out = own_horizon(self, spec.final, spec.num, func, rel, tol={
+            k: options[k] for k in ("rtol", "atol") if k in options})
+        if out is None:
+            return None, "members are stiff over their own horizons"
+        say([h[2] for h in out], func)
+        return (spec, out), ""
+
+    def _step_horizon(self, timepts, x0, kwargs):
+        """(step_response on the members' own horizons and steps, '')
+        or (None, why not)."""
+        note = self._horizon_reason(kwargs, x0)
+        if note:
+            return None, note
+        got, note = self._horizons(timepts, kwargs, "step_response")
+        if got is None:
+            return None, note
+        s0 = self._systems[0]
+        labels = [f"From {lab}" for lab in s0.input_labels]
+        out: list = []
+        made: dict = {}
+        for i, (H, r, _, notes) in enumerate(got[1]):
+            N = H.t.size
+            out.append(self._member_response(
+                i, H.t, H.Y[0][:, None, :], H.X[0][:, None, :],
+                np.ones((1, 1, N)),
+                f"Step response for {self._systems[i].name} (member {i})",
+                labels, r.success, "; ".join(notes) or None, made))
+        return _stepped(EnsembleResponseList(out, self.points), "own",
+                        ""), ""
 
     def _step_own_reason(self, timepts, kwargs):
         """(T, the own steps' options, '') for a step response on own
@@ -460,30 +526,47 @@ class Ensemble:
         return T, opts, why
 
     def step_info(self, timepts: Any = None, *, table: bool = False,
-                  **kwargs: Any) -> Any:
+                  steps: str = "auto", **kwargs: Any) -> Any:
         """Every member's `wavecontrol.step_info` figures.
 
         Parameters
         ----------
         timepts : array_like or float, optional
             As `wavecontrol.step_info` (default: the automatic horizon of
-            each chunk).
+            each member on its own steps, of each chunk on the shared
+            step).
         table : bool, optional
             Return a pandas DataFrame (one row per member, or per member,
             output and input for MIMO members; columns 'member', the
             points' parameters, the figures) instead of a list.
+        steps : {'auto', 'own', 'shared'}, optional
+            'auto' (default): each member on its own steps where all
+            members allow it (as `step_response`), else the shared step;
+            'own': the own steps or an error saying why not; 'shared':
+            one step shared by the members of each chunk.
         **kwargs
             ``SettlingTimeThreshold``, ``RiseTimeLimits``, ``timepts_num``.
 
         Returns
         -------
         list or pandas.DataFrame
-            Per member, what `wavecontrol.step_info` returns for it.
+            Per member, what `wavecontrol.step_info` returns for it.  The
+            list's ``stepping`` (a table: its ``attrs['stepping']``) says
+            which path ran, ``stepping_note`` why 'auto' took the shared
+            step.
 
         Notes
         -----
-        The final values are each member's DC gain (delays set to zero)
-        for linear members, else the settled response.
+        On the own steps each member's figures are those of its single
+        `wavecontrol.step_info` call: its own horizon (or the final time)
+        and its own steps' dense output (`wavecontrol.ensemble.own_info`),
+        or its samples of a time vector; they agree to about 1e-12
+        (measured), figures at the end of a growing response to the
+        steps' rounding drift.  On the shared step the final values are
+        each member's DC gain (delays set to zero) for linear members,
+        else the settled response, and the figures are those of the
+        chunk's shared steps and horizon (within the integration
+        tolerance of the single calls).
         """
         if not isinstance(table, (bool, np.bool_)):
             raise TypeError(f"table must be True or False; got {table!r}")
@@ -491,6 +574,15 @@ class Ensemble:
         if "final_output" in kwargs or "yfinal" in kwargs:
             raise TypeError("Ensemble.step_info: final_output is not "
                             "supported (each member has its own)")
+        timepts = _aliases(timepts, kwargs, "step_info")
+        note = ""
+        if _check_steps(steps, "step_info") != "shared":
+            infos, note = self._info_own(timepts, kwargs)
+            if infos is not None:
+                return self._infos(infos, table, "own", "")
+            if steps == "own":
+                raise ValueError(f"Ensemble.step_info: steps='own', but "
+                                 f"{note}; give steps='auto' or 'shared'")
         infos = []
         for a, b in self._chunks():
             sys, _ = self.stacked(a, b)
@@ -506,7 +598,54 @@ class Ensemble:
                 rows = S[i * ny:(i + 1) * ny]
                 infos.append(rows[0][0] if self._systems[a + i].issiso()
                              else rows)
-        return info_table(infos, self.points) if table else infos
+        return self._infos(infos, table, "shared", note)
+
+    def _infos(self, infos, table, path, note):
+        """The figures as a list or a table, with the path that ran
+        (a table: in its ``attrs``)."""
+        if not table:
+            return _stepped(_InfoList(infos), path, note)
+        df = info_table(infos, self.points)
+        df.attrs.update(stepping=path, stepping_note=note)
+        return df
+
+    def _info_own(self, timepts, kwargs):
+        """(every member's step_info on its own steps, '') or (None, why
+        not): on a time vector its samples, else the records of its
+        automatic horizon or of the final time."""
+        extra = sorted(set(kwargs) - {"SettlingTimeThreshold",
+                                      "RiseTimeLimits", "timepts_num"})
+        if extra:
+            return None, f"the options {extra} are those of the shared step"
+        thr, limits = _info_options(kwargs.get("SettlingTimeThreshold",
+                                               0.02),
+                                    kwargs.get("RiseTimeLimits", (0.1, 0.9)))
+        systems = self._systems
+        if timepts is not None and np.ndim(timepts) > 0:
+            if self.kind != "linear":
+                return None, "the members' cores are not linear"
+            T, opts, note = self._step_own_reason(timepts, {})
+            if note:
+                return None, note
+            R = self._step_own(T, 0.0, opts)
+            S = [traces_info(s, np.asarray(r.y).reshape(
+                s.noutputs, s.ninputs, -1), None, None, None, thr, limits,
+                r.t) for s, r in zip(systems, R)]
+        else:
+            note = self._horizon_reason({k: v for k, v in kwargs.items()
+                                         if k == "timepts_num"})
+            if note:
+                return None, note
+            got, note = self._horizons(timepts, kwargs, "step_info",
+                                       rel=min(REL_BAND, thr / 10))
+            if got is None:
+                return None, note
+            spec, out = got
+            S = [traces_info(s, H.Y[0][:, None, :], [r], spec, None, thr,
+                             limits, H.t) for s, (H, r, _, _) in
+                 zip(systems, out)]
+        return [rows[0][0] if s.issiso() else rows
+                for s, rows in zip(systems, S)], ""
 
     @staticmethod
     def _refuse_params(kwargs, func):
@@ -572,6 +711,31 @@ class Ensemble:
         else:
             results, _ = _run_dask(call, points, None, None, bar, None)
         return [res for _, res in results]
+
+
+class _InfoList(list):
+    """The members' step_info figures (a list), with the path that ran
+    (`stepping`, `stepping_note`)."""
+
+    stepping: str
+    stepping_note: str
+
+
+def _aliases(timepts, kwargs, func):
+    """timepts, with python-control's aliases ``T`` and ``T_num`` taken
+    from kwargs (``T_num`` as ``timepts_num``)."""
+    for alias, name in (("T", "timepts"), ("T_num", "timepts_num")):
+        if alias in kwargs:
+            if (timepts is not None) if name == "timepts" else \
+                    name in kwargs:
+                raise TypeError(f"Ensemble.{func}: give {name} or {alias}, "
+                                "not both")
+            value = kwargs.pop(alias)
+            if name == "timepts":
+                timepts = value
+            else:
+                kwargs[name] = value
+    return timepts
 
 
 def _check_steps(steps, func):
