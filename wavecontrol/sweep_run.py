@@ -14,9 +14,7 @@ import threading
 import time
 import traceback
 import uuid
-import warnings
 
-import numpy as np
 
 from .core.arrays import positive_float
 from .sweep_points import _checked_result, _ColumnClash

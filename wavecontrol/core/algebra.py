@@ -314,7 +314,7 @@ def inverse(sys):
     if a.nu != a.ny:
         raise ValueError(f"only a square system has an inverse; '{name}' "
                          f"has {a.nu} inputs and {a.ny} outputs")
-    m, nu, ny = tau.size, a.nu, a.ny
+    nu, ny = a.nu, a.ny
     A, B, C, D = (np.asarray(core.A, float), np.asarray(core.B, float),
                   np.asarray(core.C, float), np.asarray(core.D, float))
     D11 = D[:ny, :nu]

@@ -669,6 +669,7 @@ class OwnSteps:
             v[:, self.n:] += (self.Dyw[r] @ w[:, 0, :, None])[:, :, 0]
         self._XY[r * T.size + idx] = v
 
+
 class _Blocks:
     """The block-diagonal matrix of the blocks M (k, r, c) for few
     members: `@` a flat vector (k c) or (k c, q) as one batched product

@@ -240,7 +240,7 @@ def stack(members, kind, mats=None, broadcast=None, name="ensemble"):
         updfcn, outfcn = (_vectorised_functions(broadcast, lay)
                           if kind == "vectorised"
                           else _loop_functions(members, lay))
-    n, nu, ny, nd = lay.n, lay.nu, lay.ny, lay.nchannels
+    n, nd = lay.n, lay.nchannels
     dt = members[0].dt
     core = ct.nlsys(updfcn, outfcn, states=0, inputs=0, outputs=0,
                     name=name, **({} if dt in (0, None) else {"dt": dt}))

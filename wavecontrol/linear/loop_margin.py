@@ -13,7 +13,6 @@ from __future__ import annotations
 from numpy.typing import ArrayLike
 
 import functools
-import time
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
