@@ -286,3 +286,37 @@ def test_error_paths_of_the_responses():
         ens.delay_margin(backend="threads")
     with pytest.raises(ValueError, match="timepts"):
         ens.simulate([0.0])
+
+
+def test_bad_members_points_and_states_are_named():
+    a = fopdt_pi(1, 2, 0.5)
+    with pytest.raises(ValueError, match=r"member 1 .* no state-space form"
+                       ".*non-proper.*give proper"):
+        wc.ensemble([wc.tf(1, [1, 1]), wc.tf([1, 1, 1], [1, 1])])
+    with pytest.raises(TypeError, match=r"points\[1\] must be a dict"):
+        wc.ensemble([a, a], points=[{}, "K=1"])
+    ens = wc.ensemble([a, fopdt_pi(1.5, 3, 1.0)])
+    T = np.linspace(0, 10, 11)
+    with pytest.raises(TypeError, match="initial_state must be real"):
+        ens.simulate(T, 1.0, initial_state="a")
+    with pytest.raises(TypeError, match=r"initial_state\[1\] must be real"):
+        ens.simulate(T, 1.0, initial_state=[0.0, "a"])
+    with pytest.raises(TypeError, match="history must be real"):
+        ens.simulate(T, 1.0, history="a", steps="shared")
+    with pytest.raises(TypeError, match="initial_state or X0.*not both"):
+        ens.step_response(T, initial_state=1.0, X0=2.0)
+
+
+def test_per_member_analyses_refuse_unknown_keywords_on_every_backend():
+    ens = wc.ensemble([fopdt_pi(1, 2, 0.5), fopdt_pi(1.5, 3, 1.0)])
+    for backend in (None, "serial"):
+        with pytest.raises(TypeError, match=r"delay_margin: unknown keyword "
+                           r"argument\(s\) \['tool'\].*'timeout'"):
+            ens.delay_margin(backend=backend, tool=1)
+        with pytest.raises(TypeError, match=r"characteristic_roots: unknown"
+                           r".*\['regoin'\]"):
+            ens.characteristic_roots(backend=backend, regoin=1)
+    # the checked keywords still reach the members (against a single call)
+    got = ens.delay_margin(backend="serial", scale_max=5.0)[1].factor
+    assert got == pytest.approx(wc.delay_margin(ens.members[1],
+                                                scale_max=5.0).factor)

@@ -9,7 +9,7 @@ from typing import Any, Callable
 import numpy as np
 import control as ct
 
-from ..core.arrays import positive_int
+from ..core.arrays import positive_int, real_array
 from ..core.progress import progress_bar
 from ..sim.horizon import zero_delay_gain
 from ..sim.problem import _process_history, _process_timepts
@@ -187,12 +187,14 @@ class Ensemble:
         if isinstance(value, (list, tuple)) and len(value) == len(self) and \
                 len(self) > 1:
             # (first: a list mixing vectors and scalars has no ndim)
-            parts = [np.broadcast_to(np.asarray(v, float), (s.nstates,))
-                     for v, s in zip(value[a:b], systems)]
+            parts = [np.broadcast_to(real_array(v, f"{what}[{a + k}]"),
+                                     (s.nstates,))
+                     for k, (v, s) in enumerate(zip(value[a:b], systems))]
             return np.concatenate(parts) if parts else np.empty(0)
-        if np.ndim(value) == 0:
-            return np.full(sum(s.nstates for s in systems), float(value))
-        v = np.asarray(value, float).reshape(-1)
+        v = real_array(value, what)
+        if v.ndim == 0:
+            return np.full(sum(s.nstates for s in systems), float(v))
+        v = v.reshape(-1)
         if any(s.nstates != v.size for s in systems):
             raise ValueError(f"{what} has {v.size} values; give a scalar, "
                              "one value per state of each member (all "
@@ -435,6 +437,9 @@ class Ensemble:
                 raise TypeError(f"Ensemble.step_response: {bad} is not "
                                 "supported; select the traces of the "
                                 "members' responses instead")
+        if "initial_state" in kwargs and "X0" in kwargs:
+            raise TypeError("Ensemble.step_response: give initial_state or "
+                            "X0 (python-control's alias), not both")
         x0 = kwargs.pop("initial_state", kwargs.pop("X0", 0.0))
         timepts = _aliases(timepts, kwargs, "step_response")
         note = ""
@@ -696,6 +701,12 @@ class Ensemble:
         return self._per_member_analysis(delay_margin, backend, kwargs)
 
     def _per_member_analysis(self, fn: Callable, backend, kwargs) -> list:
+        unknown = sorted(set(kwargs) - set(keyword_names(fn)))
+        if unknown:
+            # (on a backend it would be every member's error message)
+            raise TypeError(f"Ensemble.{fn.__name__}: unknown keyword "
+                            f"argument(s) {unknown}; it takes "
+                            f"{keyword_names(fn)}")
         if backend is None:
             return [fn(m, **kwargs) for m in self.members]
         if backend not in ("local", "serial", "dask"):
@@ -711,6 +722,14 @@ class Ensemble:
         else:
             results, _ = _run_dask(call, points, None, None, bar, None)
         return [res for _, res in results]
+
+
+def keyword_names(fn: Callable) -> list[str]:
+    """The names fn takes as keywords after its first (the system)."""
+    import inspect
+    params = list(inspect.signature(fn).parameters.values())[1:]
+    return [p.name for p in params
+            if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
 
 
 class _InfoList(list):

@@ -39,7 +39,12 @@ def as_delay_system(m, i: int) -> DelaySystem:
     if isinstance(m, DelaySystem):
         return m
     if isinstance(m, ct.TransferFunction):
-        return DelaySystem(ct.ss(m), [])
+        try:
+            return DelaySystem(ct.ss(m), [])
+        except ValueError as exc:
+            raise ValueError(f"ensemble: member {i} ('{m.name}') has no "
+                             f"state-space form: {exc}; give proper "
+                             "transfer functions") from exc
     if isinstance(m, ct.InputOutputSystem):
         return DelaySystem(m, [])
     raise TypeError(f"ensemble: member {i} is a {type(m).__name__}; give "
@@ -189,9 +194,13 @@ def check_points(points, n) -> list[dict] | None:
         raise TypeError("ensemble: with a list of systems, points must be a "
                         "list of dicts (one per member) or None")
     pts = list(points)
-    if len(pts) != n or not all(isinstance(p, Mapping) for p in pts):
+    if len(pts) != n:
         raise ValueError(f"ensemble: points must be {n} dicts, one per "
                          f"member; got {len(pts)} entries")
+    for i, p in enumerate(pts):
+        if not isinstance(p, Mapping):
+            raise TypeError(f"ensemble: points[{i}] must be a dict of the "
+                            f"member's parameters; got {type(p).__name__}")
     return [dict(p) for p in pts]
 
 
