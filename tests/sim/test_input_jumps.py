@@ -261,6 +261,10 @@ def test_bad_input_breakpoints_are_refused(bad, match):
 def test_input_breakpoints_of_text_or_discrete_systems_are_refused():
     with pytest.raises(TypeError, match="input_breakpoints must be real"):
         wc.simulate(wc.delay(1.0), T10, inputs=1.0, input_breakpoints="0.2")
+    # True is not the time 1.0
+    with pytest.raises(TypeError, match="input_breakpoints must be the "
+                       "times where the inputs jump; got True"):
+        wc.simulate(wc.delay(1.0), T10, inputs=1.0, input_breakpoints=True)
     G = ct.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], dt=1.0)
     with pytest.raises(ValueError, match="continuous-time systems only"):
         wc.simulate(G, np.arange(5.0), inputs=1.0, input_breakpoints=[2.0])

@@ -118,7 +118,10 @@ def _members(systems: Any, func: str, siso: bool = False):
         try:
             lft = _lft_data(sys, who=who)
         except (TypeError, ValueError) as err:
-            raise type(err)(f"{func}: {_batch_hint(str(err))}") from None
+            msg = _batch_hint(str(err))
+            if who not in msg:
+                msg = f"{who}: {msg}"
+            raise type(err)(f"{func}: {msg}") from None
         if siso and (lft.nu != 1 or lft.ny != 1):
             raise ValueError(f"{func}: {who} must be SISO (a loop transfer "
                              f"function), got {lft.ny} outputs x {lft.nu} "

@@ -63,6 +63,9 @@ def input_breakpoints(times, t0: float, t_end: float) -> np.ndarray:
     """simulate's ``input_breakpoints`` checked: the sorted distinct finite
     times in [t0, t_end] (given in any order; an error names a non-finite
     time or one outside the simulated interval)."""
+    if isinstance(times, (bool, np.bool_)):
+        raise TypeError("input_breakpoints must be the times where the "
+                        f"inputs jump; got {times!r}")
     b = real_array(times, "input_breakpoints")
     if b.ndim > 1:
         raise ValueError("input_breakpoints must be a 1-D list of times; "
