@@ -106,6 +106,20 @@ def test_error_paths_of_the_batched_sweep():
     with pytest.raises(TypeError, match="analysis_options must be a dict"):
         wc.sweep(build, POINTS, batch=2, analysis="step_info",
                  analysis_options=[1])
+    # typos are refused before any chunk runs (not one error per chunk)
+    with pytest.raises(TypeError, match=r"analysis_options has the unknown "
+                       r"name\(s\) \['SettlingTimeTreshold'\]; analysis="
+                       "'step_info' takes .*'SettlingTimeThreshold'"):
+        wc.sweep(build, POINTS, batch=2, analysis="step_info",
+                 analysis_options={"SettlingTimeTreshold": 0.05})
+    with pytest.raises(TypeError, match=r"\['omega'\]; analysis="
+                       "'stability_margins' takes"):
+        wc.sweep(build, POINTS, batch=2, analysis="stability_margins",
+                 analysis_options={"omega": [1.0]})
+    with pytest.raises(TypeError, match=r"ensemble_options has the unknown "
+                       r"name\(s\) \['chunks'\]; ensemble takes \['chunk'"):
+        wc.sweep(build, POINTS, batch=2, analysis="step_info",
+                 ensemble_options={"chunks": 1})
     # an analysis returning the wrong shape fails the chunks, saying why
     df = wc.sweep(build, POINTS, backend="serial", batch=4,
                   analysis=lambda ens: [{}])

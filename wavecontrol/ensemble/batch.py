@@ -78,6 +78,27 @@ def _rows(res, n):
     return [dict(r) for r in res]
 
 
+def _check_option_names(analysis, analysis_options, ensemble_options):
+    """Refuse option names the analysis or `ensemble` does not take (a
+    typo would otherwise fail every chunk, each with the same error)."""
+    from ..linear import stability_margins
+    from .ensemble import Ensemble, keyword_names
+    takes = {"step_info": keyword_names(Ensemble.step_info) + [
+        "SettlingTimeThreshold", "RiseTimeLimits", "timepts_num", "T",
+        "T_num"], "stability_margins": keyword_names(stability_margins)}
+    known = [("ensemble_options", ensemble_options,
+              [n for n in keyword_names(ensemble) if n != "points"],
+              "ensemble")]
+    if isinstance(analysis, str) and analysis in takes:
+        known.append(("analysis_options", analysis_options,
+                      takes[analysis], f"analysis={analysis!r}"))
+    for name, options, names, who in known:
+        unknown = sorted(set(options or {}) - set(names))
+        if unknown:
+            raise TypeError(f"sweep: {name} has the unknown name(s) "
+                            f"{unknown}; {who} takes {sorted(names)}")
+
+
 def _chunk_size(batch, n):
     if batch is True:
         return min(n, AUTO_BATCH)
@@ -113,6 +134,7 @@ def batched_sweep(function: Callable, points: list[dict], batch: Any,
         if d is not None and not isinstance(d, Mapping):
             raise TypeError(f"sweep: {name} must be a dict; got "
                             f"{type(d).__name__}")
+    _check_option_names(analysis, analysis_options, ensemble_options)
     chunks = [points[a:a + size] for a in range(0, len(points), size)]
     call = _Chunk(function, analysis, dict(analysis_options or {}),
                   dict(ensemble_options or {}))
