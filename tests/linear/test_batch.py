@@ -432,7 +432,7 @@ def test_error_paths_non_linear_and_ill_posed_members():
     improper = ct.tf([1.0, 1.0, 1.0], [1.0, 1.0])
     for func in (batch_frequency_response, batch_allmargin,
                  batch_stability_margins):
-        with pytest.raises(ValueError, match=r"systems\[1\]: .*non-proper"):
+        with pytest.raises(ValueError, match=r"systems\[1\] .*no state-space form.*non-proper"):
             func([loop, improper])
     z2 = ct.tf([1, 0], [1], dt=0.2)
     z1 = ct.tf([1, 0], [1], dt=0.1)

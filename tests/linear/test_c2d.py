@@ -367,6 +367,10 @@ def test_bad_arguments():
         wc.c2d(P, 0.1, alpha=0.5)
     with pytest.raises(ValueError, match="prewarp_frequency"):
         wc.c2d(P, 0.1, prewarp_frequency=1.0)
+    for bad in (-1.0, 0.0, np.nan):     # was used as given
+        with pytest.raises(ValueError, match=r"prewarp_frequency \(rad/s.*"
+                           "finite and > 0"):
+            wc.c2d(P, 0.1, "tustin", prewarp_frequency=bad)
     with pytest.raises(TypeError, match="unexpected keyword"):
         wc.c2d(P, 0.1, order=3)
     with pytest.raises(TypeError, match="unexpected keyword"):

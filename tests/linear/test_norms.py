@@ -248,6 +248,9 @@ def test_bad_arguments_are_refused(func):
         func(G, max_points=10)
     with pytest.raises(ValueError, match="timeout"):
         func(G, timeout=-1)
+    with pytest.raises(ValueError, match=r"sys \(.*\) has no state-space "
+                       "form.*non-proper"):
+        func(ct.tf([1, 1], [1]))
     with pytest.raises(TypeError, match="unexpected keyword"):
         func(G, omega=[1, 2])
     with pytest.raises(TypeError, match="frequency response data"):

@@ -289,6 +289,18 @@ def test_error_paths():
         wc.process_model(P, 3)
 
 
+def test_bad_timeouts_orders_and_improper_plants_are_named():
+    P = fopdt(1, 1, 1)
+    # (the timeout was refused by an inner linfnorm, under its name)
+    with pytest.raises(ValueError, match="pid_tune: timeout"):
+        wc.pid_tune(P, timeout=0)
+    with pytest.raises(ValueError, match="order must be 1 or 2, got True"):
+        wc.process_model(P, True)
+    with pytest.raises(ValueError, match=r"P \(.*\) has no state-space form"
+                       ".*give a proper transfer function"):
+        wc.pid_tune(ct.tf([1, 1], [1]))
+
+
 def test_process_model_error_paths():
     with pytest.raises(ValueError, match="process_model: fit must be"):
         wc.process_model(fopdt(1, 1, 1), fit="lsq")

@@ -283,6 +283,7 @@ def test_python_control_root_locus_refuses_delayed_loops():
     ([], ValueError, "empty"),
     ("1, 2", TypeError, "gains"),
     ([1 + 1j], TypeError, "gains"),
+    ([[1.0, 2.0]], ValueError, "1-D list of gains"),
 ])
 def test_bad_gains(gains, err, text):
     with pytest.raises(err, match=text):

@@ -153,6 +153,19 @@ def test_error_paths():
         wc.gangof4_response(P, mimo)
     with pytest.raises(ValueError, match="timebases"):
         wc.gangof4_response(P, ct.tf([1], [1, -0.5], 0.1))
+    C = ct.tf([1, 0.5], [1, 0])
+    with pytest.raises(TypeError, match="Hz must be True or False"):
+        wc.gangof4_response(P, C, Hz="yes")
+    with pytest.raises(TypeError, match="omega_num must be an integer"):
+        wc.gangof4_response(P, C, omega_num=2.5)
+    with pytest.raises(ValueError, match="omega_num=1000000000 points is "
+                       "more than"):
+        wc.gangof4_response(P, C, omega_num=10 ** 9)
+    # sensitivity's own options under its own name (not linfnorm's)
+    with pytest.raises(ValueError, match="sensitivity: tol"):
+        wc.sensitivity(P * C, tol=-1)
+    with pytest.raises(ValueError, match="sensitivity: timeout"):
+        wc.sensitivity(P * C, timeout=-1)
     with pytest.raises(ValueError, match="not both"):
         wc.gangof4_response(P, ct.tf(1, 1), [1, 2, 3], omega_limits=[1, 2])
     with pytest.raises(ValueError, match="omega_num"):

@@ -530,7 +530,13 @@ def _lft_data(sys, *, who="sys", xeq=None, ueq=None, params=None, t=0):
                             lin.noutputs - m)
     if isinstance(sys, (ct.TransferFunction, ct.StateSpace)):
         _ignored(who, sys, xeq, ueq, params)
-        ss = sys if isinstance(sys, ct.StateSpace) else ct.ss(sys)
+        try:
+            ss = sys if isinstance(sys, ct.StateSpace) else ct.ss(sys)
+        except ValueError as exc:
+            raise ValueError(f"{who} ({sys.name}) has no state-space form: "
+                             f"{exc}; give a proper transfer function "
+                             "(degree of the numerator <= that of the "
+                             "denominator)") from None
         return _lft_from_ss(ss, np.zeros(0), sys.name)
     if isinstance(sys, ct.NonlinearIOSystem):
         if xeq is None:

@@ -36,6 +36,7 @@ import numpy as np
 import scipy.linalg as sla
 import control as ct
 
+from ..core.arrays import positive_float
 from .lft import _LFT
 from .pade import _blockdiag, _close, _shift_register, thiran
 
@@ -497,6 +498,9 @@ def check_sample_args(Ts, method, alpha, prewarp_frequency, fractional,
             "tustin", "bilinear", "gbt"):
         raise ValueError(f"{who}: prewarp_frequency is for method='tustin' "
                          f"(or 'bilinear', 'gbt'), not {method!r}")
+    if prewarp_frequency is not None:
+        positive_float(prewarp_frequency, f"{who}: prewarp_frequency "
+                       "(rad/s, below the Nyquist frequency pi/Ts)")
     if fractional not in ("exact", "thiran"):
         raise ValueError(f"{who}: fractional must be 'exact' (modified "
                          "z-transform, method='zoh') or 'thiran' (all-pass "

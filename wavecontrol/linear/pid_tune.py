@@ -362,7 +362,8 @@ def process_model(P: Any, order: int = 1, fit: str = "auto") -> ProcessModel:
     gain and T, L matching the exact response's modulus and phase at the
     first -180 deg crossover; it fails when the plant has none.
     """
-    if not isinstance(order, int) or order not in (1, 2):
+    if isinstance(order, bool) or not isinstance(order, int) or \
+            order not in (1, 2):
         raise ValueError(f"process_model: order must be 1 or 2, got "
                          f"{order!r}")
     if fit not in _FITS:
@@ -705,6 +706,9 @@ def pid_tune(P: Any, rule: str = "simc", type: str = "PI", *,
     _check_kwargs(kwargs, "pid_tune")
     rule, type_, tc, Ms, Mt, N = _check_args(rule, type, tc, Ms, Mt, N,
                                              fit)
+    if timeout is not None:
+        timeout = positive_float(timeout, "pid_tune: timeout (seconds, or "
+                                 "None for no limit)", allow_inf=True)
     lft = _checked_plant(P, "pid_tune")
     model, Ku, Pu, note = None, math.nan, math.nan, ""
     if rule == "migo":

@@ -130,7 +130,11 @@ def _check_gains(gains, func):
     if isinstance(gains, (str, bytes)):
         raise TypeError(f"{func}: gains must be an array of real gains >= 0;"
                         f" got {gains!r}")
-    g = real_array(gains, f"{func}: gains").reshape(-1).astype(float)
+    g = real_array(gains, f"{func}: gains")
+    if g.ndim > 1:
+        raise ValueError(f"{func}: gains must be a 1-D list of gains; got "
+                         f"shape {g.shape}")
+    g = g.reshape(-1).astype(float)
     if g.size == 0:
         raise ValueError(f"{func}: gains is empty; give at least one gain "
                          "(or gains=None for the default range)")

@@ -22,12 +22,19 @@ from ..core.delaysys import feedback
 from .lft import _LFTSystem, _lft_data, _check_kwargs, _timebase
 from .frequency import (_check_limits, _check_omega, _default_limits,
                         frequency_response)
-from .norms import SystemNorm, _TIMEOUT, _MAX_POINTS, linfnorm
+from .norms import (SystemNorm, _TIMEOUT, _MAX_POINTS, _check_norm_args,
+                    linfnorm)
 from .count import count_roots
+from ..core.arrays import positive_int
 from .system import LinearDelaySystem
 
 __all__ = ["gangof4_response", "gangof4_plot", "sensitivity",
            "Sensitivity"]
+
+
+#: the most points of gangof4_response's default grid (each costs one
+#: evaluation of both systems, and 4 complex entries of the result)
+MAX_OMEGA_NUM = 10 ** 6
 
 
 def _linear_lft(sys, what, func):
@@ -73,9 +80,12 @@ def _gangof4_omega(lP, lC, omega, omega_limits, omega_num, Hz, dt):
         lim = _check_limits(omega_limits, dt, func)
         if Hz:
             lim = 2 * np.pi * lim
-    num = 1000 if omega_num is None else int(omega_num)
-    if num < 2:
-        raise ValueError(f"{func}: omega_num must be >= 2")
+    num = 1000 if omega_num is None else positive_int(
+        omega_num, f"{func}: omega_num", minimum=2)
+    if num > MAX_OMEGA_NUM:
+        raise ValueError(f"{func}: omega_num={num} points is more than "
+                         f"{MAX_OMEGA_NUM:.0e}; give fewer (the default is "
+                         "1000) or the frequencies themselves, omega=")
     lo = lim[0] if lim[0] > 0 else lim[1] * 1e-12
     return np.logspace(np.log10(lo), np.log10(lim[1]), num)
 
@@ -130,6 +140,9 @@ def gangof4_response(P: Any, C: Any, omega: ArrayLike | None = None,
     peaks.  The response says nothing of stability: check
     ``wavecontrol.sensitivity(P * C).stable``.
     """
+    if not isinstance(Hz, (bool, np.bool_)):
+        raise TypeError(f"gangof4_response: Hz must be True or False; got "
+                        f"{Hz!r}")
     lP = _siso(P, "P", "gangof4_response")
     lC = _siso(C, "C", "gangof4_response")
     if _timebase(lP.dt) != _timebase(lC.dt):
@@ -276,6 +289,8 @@ def sensitivity(L: Any, *, tol: float = 1e-8,
     (`stable`), as the peak of an unstable loop's response is finite.
     """
     _check_kwargs(kwargs, "sensitivity")
+    tol, timeout, max_points = _check_norm_args(tol, timeout, max_points,
+                                                "sensitivity")
     lft = _linear_lft(L, "L", "sensitivity")
     if lft.nu != 1 or lft.ny != 1:
         raise ValueError(f"sensitivity: L must be SISO (the loop transfer "
