@@ -301,6 +301,11 @@ def test_bad_members_points_and_states_are_named():
         ens.simulate(T, 1.0, initial_state="a")
     with pytest.raises(TypeError, match=r"initial_state\[1\] must be real"):
         ens.simulate(T, 1.0, initial_state=[0.0, "a"])
+    # (numpy's broadcasting error before)
+    with pytest.raises(ValueError, match=r"initial_state\[0\] has shape "
+                       r"\(3,\); give a scalar or one value per state of "
+                       r"that member \(2\)"):
+        ens.simulate(T, 1.0, initial_state=[[0.1, 0.2, 0.3], 0.0])
     with pytest.raises(TypeError, match="history must be real"):
         ens.simulate(T, 1.0, history="a", steps="shared")
     with pytest.raises(TypeError, match="initial_state or X0.*not both"):
@@ -320,3 +325,25 @@ def test_per_member_analyses_refuse_unknown_keywords_on_every_backend():
     got = ens.delay_margin(backend="serial", scale_max=5.0)[1].factor
     assert got == pytest.approx(wc.delay_margin(ens.members[1],
                                                 scale_max=5.0).factor)
+
+
+def test_step_info_of_mimo_members_with_a_zero_dc_gain():
+    """Decoupled MIMO members (zero off-diagonal DC gains) against the
+    closed form (the ensemble passed the zeros on as a final_output,
+    which step_info refuses): y = (1 - e^{-p t}) / p on the diagonal, so
+    the 10-90 % rise time is ln 9 / p; off the diagonal as the single
+    call (zero responses)."""
+    members = [ct.ss([[-a, 0], [0, -2 * a]], np.eye(2), np.eye(2), 0)
+               for a in (1.0, 2.0)]
+    infos = wc.ensemble(members).step_info()
+    for a, m, info in zip((1.0, 2.0), members, infos):
+        ref = wc.step_info(m)
+        for i, p in enumerate((a, 2 * a)):
+            assert info[i][i]["RiseTime"] == pytest.approx(np.log(9) / p,
+                                                           rel=1e-3)
+            assert info[i][i]["SteadyStateValue"] == pytest.approx(1 / p)
+            off = info[i][1 - i]
+            assert off.keys() == ref[i][1 - i].keys()
+            for k, v in off.items():
+                assert v == pytest.approx(ref[i][1 - i][k], nan_ok=True,
+                                          abs=1e-12)

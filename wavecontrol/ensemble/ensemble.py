@@ -17,7 +17,7 @@ from ..sim.responses import step_response as _step_response
 from ..sim.simulate import simulate as _simulate
 from ..sim.horizon import REL_BAND
 from ..sim.responses import _timepts
-from ..sim.step_info import _info_options, traces_info
+from ..sim.step_info import DCGains, _info_options, traces_info
 from ..sim.step_info import step_info as _step_info
 from .members import (as_delay_system, build_members, check_points,
                       check_structure, choose_kind, normalise_systems)
@@ -187,8 +187,7 @@ class Ensemble:
         if isinstance(value, (list, tuple)) and len(value) == len(self) and \
                 len(self) > 1:
             # (first: a list mixing vectors and scalars has no ndim)
-            parts = [np.broadcast_to(real_array(v, f"{what}[{a + k}]"),
-                                     (s.nstates,))
+            parts = [_member_state(v, f"{what}[{a + k}]", s.nstates)
                      for k, (v, s) in enumerate(zip(value[a:b], systems))]
             return np.concatenate(parts) if parts else np.empty(0)
         v = real_array(value, what)
@@ -591,11 +590,12 @@ class Ensemble:
         infos = []
         for a, b in self._chunks():
             sys, _ = self.stacked(a, b)
-            yf = None
+            yf: DCGains | None = None
             if self.kind == "linear":
-                gains = [zero_delay_gain(s)[0] for s in self._systems[a:b]]
-                yf = np.vstack(gains)
-                yf = None if not np.all(np.isfinite(yf)) else yf
+                G = np.vstack([zero_delay_gain(s)[0]
+                               for s in self._systems[a:b]])
+                # (zeros as step_info takes them from its own gains)
+                yf = DCGains(G) if np.all(np.isfinite(G)) else None
             S = _step_info(sys, timepts, final_output=yf, **kwargs)
             S = [[S]] if isinstance(S, dict) else S
             ny = self._systems[0].noutputs
@@ -722,6 +722,15 @@ class Ensemble:
         else:
             results, _ = _run_dask(call, points, None, None, bar, None)
         return [res for _, res in results]
+
+
+def _member_state(value, what, n):
+    """One member's state argument (a scalar or n values) as n values."""
+    v = real_array(value, what)
+    if v.size not in (1, n) or v.ndim > 1:
+        raise ValueError(f"{what} has shape {v.shape}; give a scalar or "
+                         f"one value per state of that member ({n})")
+    return np.broadcast_to(v.reshape(-1), (n,))
 
 
 def keyword_names(fn: Callable) -> list[str]:

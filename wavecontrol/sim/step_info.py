@@ -54,10 +54,28 @@ def _info_options(thr, limits, func="step_info"):
     return thr, (lo, hi)
 
 
+class DCGains:
+    """Exact DC gains (ny, nu) given as step_info's final_output by the
+    layers above (an ensemble's members' own): unlike a user's
+    final_output, zeros are taken (their figures are those of a zero
+    final value, as for the gains step_info finds itself)."""
+
+    def __init__(self, G) -> None:
+        self.G = np.asarray(G, dtype=float)
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        return self.G if dtype is None else self.G.astype(dtype)
+
+
 def _final_given(yfinal, ny, nu):
     """final_output as (ny, nu), finite and non-zero, or None."""
     if yfinal is None:
         return None
+    if isinstance(yfinal, DCGains):
+        if yfinal.G.shape != (ny, nu):
+            raise ValueError(f"step_info: {yfinal.G.shape} DC gains for "
+                             f"{ny} outputs and {nu} traces")
+        return yfinal.G
     try:
         Yf = None if isinstance(yfinal, str) else np.asarray(yfinal,
                                                              dtype=float)
