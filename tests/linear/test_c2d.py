@@ -367,6 +367,9 @@ def test_bad_arguments():
         wc.c2d(P, 0.1, alpha=0.5)
     with pytest.raises(ValueError, match="prewarp_frequency"):
         wc.c2d(P, 0.1, prewarp_frequency=1.0)
+    # (an error of the system's constructor before)
+    with pytest.raises(ValueError, match="Ts = 1e.300 s overflows"):
+        wc.c2d(P, 1e300)
     for bad in (-1.0, 0.0, np.nan):     # was used as given
         with pytest.raises(ValueError, match=r"prewarp_frequency \(rad/s.*"
                            "finite and > 0"):

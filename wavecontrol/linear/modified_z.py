@@ -463,6 +463,11 @@ def sample_lft(lft, Ts, method="zoh", fractional="exact", order=None,
                 "fractional='thiran' (an all-pass approximation)")
         core = _core_sampled(lft, Ts, method, alpha, prewarp_frequency)
         out = _with_sections(core, Ts, order)
+    if not all(np.all(np.isfinite(M)) for M in (out.A, out.B1, out.B2,
+                                                 out.C1, out.C2)):
+        raise ValueError(f"c2d: sampling with Ts = {Ts:g} s overflows (the "
+                         "sampled matrices are not finite: Ts times the "
+                         "core's rates is too large); give a shorter Ts")
     return out.fold_zero_delays(), kinds
 
 
