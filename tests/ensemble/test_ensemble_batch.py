@@ -120,6 +120,9 @@ def test_error_paths_of_the_batched_sweep():
                        r"name\(s\) \['chunks'\]; ensemble takes \['chunk'"):
         wc.sweep(build, POINTS, batch=2, analysis="step_info",
                  ensemble_options={"chunks": 1})
+    with pytest.raises(ValueError, match="'final_value' needs "
+                       "analysis_options=.'timepts'"):
+        wc.sweep(build, POINTS, batch=2, analysis="final_value")
     # an analysis returning the wrong shape fails the chunks, saying why
     df = wc.sweep(build, POINTS, backend="serial", batch=4,
                   analysis=lambda ens: [{}])

@@ -92,6 +92,11 @@ def _check_option_names(analysis, analysis_options, ensemble_options):
     if isinstance(analysis, str) and analysis in takes:
         known.append(("analysis_options", analysis_options,
                       takes[analysis], f"analysis={analysis!r}"))
+    if analysis == "final_value" and "timepts" not in (analysis_options
+                                                       or {}):
+        raise ValueError("sweep: analysis='final_value' needs "
+                         "analysis_options={'timepts': ...} (the times of "
+                         "the simulation)")
     for name, options, names, who in known:
         unknown = sorted(set(options or {}) - set(names))
         if unknown:
