@@ -920,3 +920,25 @@ def test_a_pure_delay_peaks_when_it_arrives_without_overshoot():
     got = wc.step_info(wc.delay(2.0))
     assert got["PeakTime"] == 2.0 and got["Peak"] == pytest.approx(1.0)
     assert got["Overshoot"] == 0.0
+
+
+def test_a_nonlinear_loop_settling_slowly_is_not_taken_for_a_ramp():
+    """x' = -2 x + tanh(u + x(t - 0.5)) settles to the fixed point
+    2 x = tanh(1 + x); its slope decays to zero, which the horizon took
+    for a constant slope (a ramp), so step_info gave NaN figures and an
+    infinite peak.  Reference: the fixed point (brentq) and python-
+    control's step_info on a fine simulation to t = 30 with that final
+    value."""
+    from scipy.optimize import brentq
+    core = ct.nlsys(lambda t, x, u, p: -2.0 * x + np.tanh(u[0] + u[1]),
+                    lambda t, x, u, p: np.array([x[0], x[0]]), states=1,
+                    inputs=2, outputs=2)
+    sys = wc.DelaySystem(core, [0.5])
+    xf = brentq(lambda x: 2 * x - np.tanh(1 + x), 0.0, 1.0)
+    info = wc.step_info(sys)
+    assert info["SteadyStateValue"] == pytest.approx(xf, rel=1e-3)
+    T = np.linspace(0, 30, 30001)
+    y = np.asarray(wc.simulate(sys, T, 1.0, rtol=1e-9, atol=1e-12).y)[0]
+    ref = ct.step_info(y, T, final_output=xf)
+    for k in ("RiseTime", "SettlingTime"):
+        assert info[k] == pytest.approx(ref[k], abs=2e-3)

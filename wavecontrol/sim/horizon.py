@@ -347,8 +347,13 @@ class Settling:
         w = max(self.dwell, DWELL / (1 + DWELL) * (t[-1] - self.t0))
         win = s[t >= t[-1] - w]
         rng = np.ptp(s)
-        if ramp and not np.any(np.abs(win) > 0):
-            return False
+        if ramp:
+            if not np.any(np.abs(win) > 0):
+                return False
+            # a constant slope: steady against its own size (a slope
+            # decaying to zero is small against its range so far, but
+            # not constant: a response still settling)
+            rng = float(np.max(np.abs(win)))
         if rng <= floor and t[-1] - self.t0 < STILL:
             return False                # never moved: no time scale yet
         return bool(np.ptp(win) <= max(self.rel * rng, floor))
