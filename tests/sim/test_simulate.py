@@ -402,3 +402,26 @@ def test_breakpoint_within_rounding_of_the_end_time():
     # landing on the breakpoints or not: the same solution (the run that
     # steps over the derivative jumps is the less accurate one)
     assert np.max(np.abs(runs[0].outputs - runs[1].outputs)) < 1e-7
+
+
+def test_a_discrete_delay_longer_than_the_run_reads_only_its_history():
+    """y[n] = u[n - d]: with d = 1e8 samples and 10 samples run, the
+    outputs are the channel history at t = (n - d) dt (closed form); the
+    history was evaluated at all d samples before (minutes), now at the
+    samples read.  d = 3 checks the switch from history to inputs."""
+    dt = 0.5
+    T = np.arange(0, 5.0, dt)
+    for d in (3, 10 ** 8):
+        S = wc.c2d(wc.delay(d * dt), dt)
+        calls = []
+
+        def hist(t):
+            calls.append(t)
+            return np.array([t])
+        r = wc.simulate(S, T, np.sin(T), channel_history=hist)
+        assert len(calls) <= T.size          # the samples read, no more
+        n = np.arange(T.size)
+        ref = np.where(n >= d, np.sin(T[np.maximum(n - d, 0)]),
+                       (n - d) * dt)
+        np.testing.assert_allclose(np.asarray(r.y).ravel(), ref, rtol=0,
+                                   atol=1e-9)

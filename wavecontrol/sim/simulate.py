@@ -13,7 +13,7 @@ from ..core.arrays import positive_float, positive_int, real_array
 from ..core.delaysys import DelaySystem, _as_iosystem
 from .evaluator import check_sizes, core_evaluator
 from .history import ChannelHistory
-from .discrete import step_discrete
+from .discrete import history_reads, step_discrete
 from .integrator import integrate, propagate_breakpoints
 from .jumps import input_breakpoints as _input_breakpoints, input_kinks
 from .timed import SystemTiming, propagate_timed, warn_many_events
@@ -510,11 +510,9 @@ def _run_discrete(sys, rhs_out, tau, z_pre, U, x0, T, max_abs):
     """A discrete-time system stepped over T: (X, Y, success, message,
     the times reached)."""
     nd, t0 = sys.nchannels, float(T[0])
-    dmax = int(tau.max()) if nd else 0
     dt = 1.0 if sys.dt is True else float(sys.dt)
-    zh = np.array([z_pre(t0 + (n - dmax) * dt) for n in range(dmax)]) \
-        if nd else np.empty((0, 0))
-    zh = zh.reshape(dmax, nd)
+    zh = history_reads(z_pre, tau, t0, dt, len(T)) if nd else \
+        np.empty((0, 0))
     if not np.all(np.isfinite(zh)):
         raise ValueError("the channel history is not finite")
 
