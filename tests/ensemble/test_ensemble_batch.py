@@ -120,6 +120,15 @@ def test_error_paths_of_the_batched_sweep():
                        r"name\(s\) \['chunks'\]; ensemble takes \['chunk'"):
         wc.sweep(build, POINTS, batch=2, analysis="step_info",
                  ensemble_options={"chunks": 1})
+    # and bad values of ensemble_options (the same error in every row)
+    with pytest.raises(ValueError, match=r"ensemble_options\['chunk'\] must "
+                       "be >= 1"):
+        wc.sweep(build, POINTS, batch=2, analysis="step_info",
+                 ensemble_options={"chunk": 0})
+    with pytest.raises(TypeError, match="linear must be True, False or "
+                       "None; got 'yes'"):
+        wc.sweep(build, POINTS, batch=2, analysis="step_info",
+                 ensemble_options={"linear": "yes"})
     with pytest.raises(ValueError, match="'final_value' needs "
                        "analysis_options=.'timepts'"):
         wc.sweep(build, POINTS, batch=2, analysis="final_value")

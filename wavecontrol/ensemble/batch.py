@@ -9,7 +9,9 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..core.arrays import positive_int
 from .ensemble import ensemble
+from .members import check_flags
 
 __all__: list[str] = []
 
@@ -102,6 +104,10 @@ def _check_option_names(analysis, analysis_options, ensemble_options):
         if unknown:
             raise TypeError(f"sweep: {name} has the unknown name(s) "
                             f"{unknown}; {who} takes {sorted(names)}")
+    eo = ensemble_options or {}
+    check_flags(eo.get("linear"), eo.get("vectorised", False))
+    if eo.get("chunk") is not None:
+        positive_int(eo["chunk"], "sweep: ensemble_options['chunk']")
 
 
 def _chunk_size(batch, n):

@@ -103,8 +103,8 @@ def _is_linear(s: DelaySystem) -> bool:
     return isinstance(s.core, ct.StateSpace)
 
 
-def choose_kind(systems, linear, vectorised):
-    """('linear', mats) | ('vectorised', Broadcast) | ('loop', None)."""
+def check_flags(linear, vectorised) -> None:
+    """Refuse `ensemble`'s linear/vectorised of the wrong type or both."""
     for flag, name in ((linear, "linear"), (vectorised, "vectorised")):
         if flag is not None and not isinstance(flag, (bool, np.bool_)):
             raise TypeError(f"ensemble: {name} must be True, False or None; "
@@ -112,6 +112,11 @@ def choose_kind(systems, linear, vectorised):
     if linear and vectorised:
         raise ValueError("ensemble: give linear=True or vectorised=True, not "
                          "both (linear cores are stacked as sparse matrices)")
+
+
+def choose_kind(systems, linear, vectorised):
+    """('linear', mats) | ('vectorised', Broadcast) | ('loop', None)."""
+    check_flags(linear, vectorised)
     if linear is not False and all(_is_linear(s) for s in systems):
         return "linear", [tuple(np.asarray(M, float) for M in
                                 (s.core.A, s.core.B, s.core.C, s.core.D))
