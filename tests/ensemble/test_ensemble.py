@@ -347,3 +347,21 @@ def test_step_info_of_mimo_members_with_a_zero_dc_gain():
             for k, v in off.items():
                 assert v == pytest.approx(ref[i][1 - i][k], nan_ok=True,
                                           abs=1e-12)
+
+
+def test_simulate_takes_python_controls_aliases_as_the_members_do():
+    """T=, U=, X0= (a list per member too) as timepts, inputs,
+    initial_state: against each member's own simulate (T= was refused as
+    'timepts is missing', a per-member X0 reached the stacked system)."""
+    members = [fopdt_pi(1, 2, 0.5), fopdt_pi(1.5, 3, 1.0)]
+    ens = wc.ensemble(members)
+    T = np.linspace(0, 20, 101)
+    x0 = [[0.5, 0.1], [0.2, 0.0]]
+    R = ens.simulate(T=T, U=1.0, X0=x0, **TIGHT)
+    for m, r, x in zip(members, R, x0):
+        ref = wc.simulate(m, T, 1.0, initial_state=x, **TIGHT)
+        np.testing.assert_allclose(np.asarray(r.y), np.asarray(ref.y),
+                                   atol=1e-6)
+    with pytest.raises(TypeError, match="Ensemble.simulate: initial_state "
+                       "given twice"):
+        ens.simulate(T, 1.0, initial_state=0.1, X0=0.2)

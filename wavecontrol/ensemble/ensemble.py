@@ -12,7 +12,8 @@ import control as ct
 from ..core.arrays import positive_int, real_array
 from ..core.progress import progress_bar
 from ..sim.horizon import zero_delay_gain
-from ..sim.problem import _process_history, _process_timepts
+from ..sim.problem import (ALIASES, _process_history, _process_timepts,
+                           resolve_aliases)
 from ..sim.responses import step_response as _step_response
 from ..sim.simulate import simulate as _simulate
 from ..sim.horizon import REL_BAND
@@ -381,6 +382,8 @@ class Ensemble:
         refused (each member keeps its own).
         """
         self._refuse_params(kwargs, "simulate")
+        timepts, inputs, initial_state = _simulate_aliases(
+            timepts, inputs, initial_state, kwargs)
         for bad in ("squeeze", "transpose", "return_x"):
             if bad in kwargs:
                 raise TypeError(f"Ensemble.simulate: {bad} is not supported "
@@ -764,6 +767,20 @@ def _aliases(timepts, kwargs, func):
             else:
                 kwargs[name] = value
     return timepts
+
+
+def _simulate_aliases(timepts, inputs, initial_state, kwargs):
+    """timepts, inputs, initial_state with python-control's aliases (T,
+    U, X0, ...) taken from kwargs, so that the members get them as the
+    ensemble's (an X0 per member, the own steps)."""
+    named = dict(timepts=timepts, inputs=inputs, initial_state=initial_state)
+    aliases = {a for n in named for a in sum(ALIASES[n], ())}
+    mine = {k: kwargs.pop(k) for k in list(kwargs) if k in aliases}
+    if not mine:
+        return timepts, inputs, initial_state
+    got = resolve_aliases("Ensemble.simulate", named, dict(
+        timepts=None, inputs=0, initial_state=None), mine)
+    return got["timepts"], got["inputs"], got["initial_state"]
 
 
 def _check_steps(steps, func):
