@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 import wavecontrol as wc
+from wavecontrol.sim import control
 from wavecontrol.sim.control import (FAC_MAX, FAC_MIN, INSIDE_FROM,
                                      ITERATION_BACKOFF, ITERATION_RELAX,
                                      StepController, StiffnessSwitch,
                                      initial_step, initial_steps,
-                                     warn_many_steps)
+                                     warn_many_steps, warn_pace)
 
 
 class FixedFactor:
@@ -175,6 +176,48 @@ def test_long_run_warning_names_the_tightest_limit():
         warnings.simplefilter("error")
         warn_many_steps(1.0, caps[:1], 10_000)          # 1000 steps: fine
         warn_many_steps(1.0, [("max_step", np.inf)], 10)
+
+
+
+def test_pace_warning_projects_from_the_steps_taken():
+    """warn_pace's projection is the steps so far scaled by the span left:
+    1000 steps to t = 10 of 1e6 need 1e8 steps."""
+    with pytest.warns(wc.LongRunWarning, match=r"reached t = 10 of 1e\+06 "
+                      r"in 1000 steps \(mean step 0.01\): at this pace it "
+                      r"needs about 1e\+08 steps; it will stop at max_steps "
+                      r"= 100000 near t = 1e\+03"):
+        warn_pace(0.0, 10.0, 1e6, 1000, 100_000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warn_pace(0.0, 10.0, 1e3, 1000, 10**6)      # 1e5 steps: fine
+        warn_pace(0.0, 0.0, 1e6, 1000, 10**6)       # no progress measured
+
+
+def test_a_run_held_to_short_steps_over_a_long_horizon_warns_early(
+        monkeypatch):
+    """A PI loop with a delay over 1e7 s: its steps are held near a few
+    delays (the iteration on the values inside a step), which no limit
+    known before the run shows; after PACE_STEPS steps the run warns, at
+    the caller's line, and where it says the budget ends is where the run
+    stops (within its steps' growth)."""
+    monkeypatch.setattr(control, "PACE_STEPS", 300)
+    s = wc.tf("s")
+    loop = wc.feedback((1 + 1 / (2 * s)) / (s + 1) * wc.delay(0.5), 1)
+    with pytest.warns(wc.LongRunWarning, match="at this pace") as rec:
+        r = wc.simulate(loop, [0.0, 1e7], inputs=1, max_steps=1000)
+    (w,) = [w for w in rec if issubclass(w.category, wc.LongRunWarning)]
+    assert w.filename == __file__
+    near = float(str(w.message).split("near t = ")[1].split(";")[0])
+    assert not r.success and "max_steps = 1000" in r.message
+    t_stop = float(r.message.split("stopped at t = ")[1].split()[0])
+    assert 0.5 * t_stop < near < 2 * t_stop
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", wc.LongRunWarning)
+        # a span the pace covers within MANY_STEPS, and a monitored run
+        # (it ends where its monitor says): no warning
+        wc.simulate(loop, [0.0, 2e3], inputs=1)
+        wc.simulate(loop, [0.0, 1e7], inputs=1, max_steps=400,
+                    monitor=lambda t0, t1, values: None)
 
 
 def test_stiffness_switch():

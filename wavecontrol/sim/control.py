@@ -20,7 +20,8 @@ import numpy as np
 from .method import LongRunWarning, StiffnessWarning
 
 __all__ = ["StepController", "StiffnessSwitch", "initial_step",
-           "initial_steps", "warn_many_steps", "INSIDE_FROM", "MANY_STEPS"]
+           "initial_steps", "warn_many_steps", "warn_pace", "INSIDE_FROM",
+           "MANY_STEPS", "PACE_STEPS"]
 
 #: steps longer than the smallest delay (whose reads inside the step are
 #: iterated) are taken when the step control asks for more than this many
@@ -119,6 +120,33 @@ def warn_many_steps(span: float, caps, max_steps: int,
             if n > max_steps else "")
     warnings.warn(f"this run takes at least {n:.3g} steps: {reason} limits "
                   f"every step to {cap:.3g}{stop}", LongRunWarning,
+                  stacklevel=stacklevel + 1)
+
+
+#: after this many accepted steps a run projects, from its pace so far,
+#: whether it will reach its end within its step budget (`warn_pace`)
+PACE_STEPS = 20_000
+
+
+def warn_pace(t0: float, t: float, t_end: float, nsteps: int,
+              max_steps: int, stacklevel: int = 2) -> None:
+    """Warn, once a run has taken `nsteps` steps to reach t, when its pace
+    so far projects more than `MANY_STEPS` (or `max_steps`) steps to
+    t_end: the step limits known before the run (`warn_many_steps`) do
+    not cover steps held short by the error control or by the iteration
+    on values inside a step, as over a very long horizon."""
+    if not t > t0:
+        return
+    need = nsteps * (t_end - t0) / (t - t0)
+    if need <= min(MANY_STEPS, max_steps):
+        return
+    stop = (f"; it will stop at max_steps = {max_steps} near t = "
+            f"{t0 + (t - t0) * max_steps / nsteps:.3g}" if need > max_steps
+            else "")
+    warnings.warn(f"this run reached t = {t:.3g} of {t_end:.3g} in {nsteps} "
+                  f"steps (mean step {(t - t0) / nsteps:.3g}): at this pace "
+                  f"it needs about {need:.2g} steps{stop}; give a shorter "
+                  "timepts, or a larger max_steps to go on", LongRunWarning,
                   stacklevel=stacklevel + 1)
 
 

@@ -38,6 +38,7 @@ import numpy as np
 
 from ..core.progress import progress_bar
 from .breakpoints import BreakpointSchedule, propagate_breakpoints
+from . import control as _control
 from .control import (INSIDE_FROM, MANY_STEPS, StepController,
                       StiffnessSwitch, _rms, initial_step, warn_many_steps)
 from .delayed import StepReads
@@ -299,6 +300,8 @@ def _run(parts: _Parts, max_steps: int, max_abs: float, progress: bool,
     # (bound once: the loop runs once per step)
     take_step, sample, advance = stepper.step, sampler.sample, stepper.advance
     accepted = controller.accepted
+    # (a monitored run ends where its monitor says, not at t_end)
+    pace_at = _control.PACE_STEPS if monitor is None else -1
     nsteps = 0
     success, message = True, "integration finished"
     bar = progress_bar(t_end - t0, enabled=progress, desc="simulate",
@@ -321,6 +324,11 @@ def _run(parts: _Parts, max_steps: int, max_abs: float, progress: bool,
                 step.t, step.t_new, lambda tp, s=step: sampler.values(s, tp))
             stiff = advance(step)
             nsteps += 1
+            if nsteps == pace_at:
+                # (attributed to simulate's caller: warn_pace, _run,
+                # integrate, simulate)
+                _control.warn_pace(t0, stepper.t, t_end, nsteps, max_steps,
+                                   stacklevel=4)
             bar.set(stepper.t - t0)
             # (the ufunc's reduce: the same maximum without ndarray.max)
             xmax = _MAX(np.abs(stepper.x)) if nx else 0.0

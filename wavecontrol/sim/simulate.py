@@ -315,7 +315,11 @@ def simulate(sys: Any, timepts: ArrayLike | None = None, inputs: Any = 0,
     loop) make more than 200,000 steps warns first (`LongRunWarning`), as
     does one whose timing laws make more than 50,000 event times to land
     on (the packet arrivals of sampled channels, switch times), with the
-    count and a time estimate.
+    count and a time estimate; after 20,000 steps, a run whose pace so
+    far projects more than 200,000 steps (or more than max_steps) to its
+    end warns then, with the projection and where max_steps will stop it
+    (steps held short by the error control or by the iteration on values
+    inside a step, as over a very long horizon).
 
     The derivative jump at t0 reaches t0 + tau_k, t0 + tau_i + tau_j, ...:
     steps land on these breakpoints while they are few (``breakpoints``);
