@@ -396,18 +396,11 @@ class Ensemble:
             if not note:
                 return self._simulate_own(T, inputs, initial_state, history,
                                           kwargs)
-            if steps == "own":
-                raise ValueError(f"Ensemble.simulate: steps='own', but "
-                                 f"{note}; give steps='auto' or 'shared'")
-        out = []
-        for a, b in self._chunks():
-            sys, _ = self.stacked(a, b)
-            r = _simulate(sys, timepts, inputs, self._per_member(
+            _refuse_own(steps, note, "simulate")
+        return self._shared(lambda sys, a, b: _simulate(
+            sys, timepts, inputs, self._per_member(
                 initial_state, "initial_state", a, b), self._per_member(
-                history, "history", a, b), squeeze=False, **kwargs)
-            out.extend(self._split(r, a, b))
-        return _stepped(EnsembleResponseList(out, self.points), "shared",
-                        note)
+                history, "history", a, b), squeeze=False, **kwargs), note)
 
     def step_response(self, timepts: Any = None, *, steps: str = "auto",
                       **kwargs: Any) -> EnsembleResponseList:
@@ -454,15 +447,19 @@ class Ensemble:
                 T, opts, note = self._step_own_reason(timepts, kwargs)
                 if not note:
                     return self._step_own(T, x0, opts)
-            if steps == "own":
-                raise ValueError(f"Ensemble.step_response: steps='own', but "
-                                 f"{note}; give steps='auto' or 'shared'")
+            _refuse_own(steps, note, "step_response")
+        return self._shared(lambda sys, a, b: _step_response(
+            sys, timepts, initial_state=self._per_member(
+                x0, "initial_state", a, b), squeeze=False, **kwargs), note,
+            traces=True)
+
+    def _shared(self, run, note, traces=False):
+        """The members' responses from `run(stacked system, a, b)` of each
+        chunk a..b-1 on its shared step (`note`: why not their own)."""
         out = []
         for a, b in self._chunks():
-            sys, _ = self.stacked(a, b)
-            r = _step_response(sys, timepts, initial_state=self._per_member(
-                x0, "initial_state", a, b), squeeze=False, **kwargs)
-            out.extend(self._split(r, a, b, traces=True))
+            out.extend(self._split(run(self.stacked(a, b)[0], a, b), a, b,
+                                   traces=traces))
         return _stepped(EnsembleResponseList(out, self.points), "shared",
                         note)
 
@@ -587,9 +584,7 @@ class Ensemble:
             infos, note = self._info_own(timepts, kwargs)
             if infos is not None:
                 return self._infos(infos, table, "own", "")
-            if steps == "own":
-                raise ValueError(f"Ensemble.step_info: steps='own', but "
-                                 f"{note}; give steps='auto' or 'shared'")
+            _refuse_own(steps, note, "step_info")
         infos = []
         for a, b in self._chunks():
             sys, _ = self.stacked(a, b)
@@ -750,6 +745,14 @@ class _InfoList(list):
 
     stepping: str
     stepping_note: str
+
+
+def _refuse_own(steps, note, func):
+    """steps='own' asked for, but `note` says why the own steps cannot
+    run: the error."""
+    if steps == "own":
+        raise ValueError(f"Ensemble.{func}: steps='own', but {note}; give "
+                         "steps='auto' or 'shared'")
 
 
 def _aliases(timepts, kwargs, func):
