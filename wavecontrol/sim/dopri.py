@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .method import ITERATION_MAX, ITERATION_TOL, Method, StepAttempt
+from .stage_kernels import arithmetic
 
 __all__ = ["DormandPrince54"]
 
@@ -67,8 +68,11 @@ class DormandPrince54(Method):
         self._stages = [(i, float(self.C[i]), self.A[i, :i], K[:i])
                         for i in range(1, 6)]
         self._K6 = K[:6]
-        self._atol = np.array(problem.atol, dtype=float)
-        self._rtol = np.array(problem.rtol, dtype=float)
+        # (1-d: the compiled error estimate takes one value or one a state)
+        self._atol = np.array(problem.atol, dtype=float).reshape(-1)
+        self._rtol = np.array(problem.rtol, dtype=float).reshape(-1)
+        #: the stage products, compiled or numpy (`stage_kernels`)
+        self.arith = arithmetic(problem.nx)
         self._stiff = 0
         self._nonstiff = 0
         self._count = 0
@@ -82,10 +86,8 @@ class DormandPrince54(Method):
         te = np.nextafter(t_new, -np.inf) if left else t_new
         K, stages, B, K6, P = (self.K, self._stages, self.B, self._K6,
                                self.P)
+        combine, dense = self.arith.combine, self.arith.dense
         W = reads.stages(self.nodes)
-        # h as a 0-d array: the same products, a cheaper operand than a
-        # Python float for numpy
-        hh = np.array(h, dtype=float)
         nfev = 0
         change = 0.0
         piece = None
@@ -94,16 +96,13 @@ class DormandPrince54(Method):
             K[0] = k1
             for i, c, a, Ki in stages:
                 ti = te if left and c == 1.0 else t + c * h
-                K[i] = rhs_out(ti, x + hh * a.dot(Ki), u_of_t(ti), W[i - 1],
-                               False)[0]
-            x_new = x + hh * B.dot(K6)
+                K[i] = rhs_out(ti, combine(x, h, a, Ki), u_of_t(ti),
+                               W[i - 1], False)[0]
+            x_new = combine(x, h, B, K6)
             k7, yz_new = rhs_out(te, x_new, u_of_t(te), W[4], need_out)
             K[6] = k7
             nfev += 6
-            # (the product as (4, 7) @ (7, nx), copied to (nx, 4): the same
-            # sums, without the multi-threaded BLAS path of an
-            # (nx, 7) @ (7, 4) product, which stalls on a loaded machine)
-            Qh = np.ascontiguousarray((hh * P).T.dot(K).T)
+            Qh = dense(h, P, K)
             if not reads.inside:
                 break
             if not np.isfinite(Qh).all():
@@ -128,9 +127,8 @@ class DormandPrince54(Method):
                                 "step did not converge")
         ev = None
         if not p.fixed:
-            scale = self._atol + self._rtol * np.maximum(np.abs(x),
-                                                         np.abs(x_new))
-            ev = hh * self.E.dot(K) / scale
+            ev = self.arith.error(h, self.E, K, x, x_new, self._atol,
+                                  self._rtol)
         return StepAttempt(x_new, k7, yz_new, Qh, ev, nfev,
                            iteration=change, piece=piece, K=K, W=W)
 
@@ -147,7 +145,7 @@ class DormandPrince54(Method):
         if self._stiff == 0 and self._count % self.STIFF_EVERY:
             return False
         K = attempt.K
-        x6 = x + h * self.A[5].dot(K[:5])
+        x6 = self.arith.combine(x, h, self.A[5], K)
         den = float(np.dot(attempt.x_new - x6, attempt.x_new - x6))
         if den <= 0.0:
             return False
