@@ -7,6 +7,8 @@
  *     Qh[j, c] = sum_s (h P[s, c]) K[s, j]
  * error(ev, h, E, K, x, x_new, atol, rtol)
  *     ev[j] = h sum_s E[s] K[s, j] / (atol + rtol max(|x[j]|, |x_new[j]|))
+ * distance2(a, b)
+ *     sum_j (a[j] - b[j])^2, added in j order (a float)
  *
  * Each is one pass over the states, without temporaries and without the
  * GIL, on one thread (no BLAS: for large systems OpenBLAS spreads these
@@ -18,7 +20,8 @@
  * coefficient are kept (an inf or nan stage gives nan, as in numpy).
  * Floating-point contraction is off (setup.py), so no fused multiply-add
  * changes the roundings; BLAS kernels may sum in another order or fuse,
- * so the results agree with numpy's to a few ulps, not bit for bit.
+ * so the results agree with numpy's to a few ulps, not bit for bit
+ * (distance2 sums in j order where numpy's dot sums in blocks).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -295,6 +298,38 @@ fail:
     return NULL;
 }
 
+static PyObject *stages_distance2(PyObject *self, PyObject *const *argv,
+                                  Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs_is(nargs, 2, "distance2"))
+        return NULL;
+    bufs B = {.n = 0, .fn = "distance2"};
+    Py_buffer *va, *vb;
+    if (take(&B, argv[0], "a", 1, 0, &va) || take(&B, argv[1], "b", 1, 0, &vb))
+        goto fail;
+    const Py_ssize_t n = va->shape[0];
+    if (vb->shape[0] != n) {
+        PyErr_Format(PyExc_ValueError,
+                     "distance2: a and b differ in length (%zd and %zd)", n,
+                     vb->shape[0]);
+        goto fail;
+    }
+    const double *a = va->buf, *b = vb->buf;
+    double s = 0.0;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t j = 0; j < n; j++) {
+        const double d = a[j] - b[j];
+        s += d * d;
+    }
+    Py_END_ALLOW_THREADS
+    release(&B);
+    return PyFloat_FromDouble(s);
+fail:
+    release(&B);
+    return NULL;
+}
+
 static PyMethodDef methods[] = {
     {"combine", (PyCFunction)(void (*)(void))stages_combine, METH_FASTCALL,
      "out = x + h * coeffs @ K[:len(coeffs)] (see stage_kernels.combine)."},
@@ -302,6 +337,8 @@ static PyMethodDef methods[] = {
      "Qh = ((h * P).T @ K).T into (nx, 4) Qh (see stage_kernels.dense)."},
     {"error", (PyCFunction)(void (*)(void))stages_error, METH_FASTCALL,
      "The scaled error estimate (see stage_kernels.error)."},
+    {"distance2", (PyCFunction)(void (*)(void))stages_distance2,
+     METH_FASTCALL, "sum((a - b) ** 2) (see stage_kernels.distance2)."},
     {NULL, NULL, 0, NULL}
 };
 

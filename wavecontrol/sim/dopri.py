@@ -145,11 +145,11 @@ class DormandPrince54(Method):
         if self._stiff == 0 and self._count % self.STIFF_EVERY:
             return False
         K = attempt.K
-        x6 = self.arith.combine(x, h, self.A[5], K)
-        den = float(np.dot(attempt.x_new - x6, attempt.x_new - x6))
+        arith = self.arith
+        den = arith.distance2(attempt.x_new, arith.combine(x, h, self.A[5], K))
         if den <= 0.0:
             return False
-        num = float(np.dot(K[6] - K[5], K[6] - K[5]))
+        num = arith.distance2(K[6], K[5])
         if h * np.sqrt(num / den) > self.STIFF_HLAMBDA:
             self._nonstiff = 0
             self._stiff += 1

@@ -13,11 +13,14 @@ each in one pass over the states, without temporaries, BLAS or the GIL.
 `CompiledStages` when the extension was built, is not switched off by the
 environment variable ``WAVECONTROL_NO_COMPILED`` and the system has at
 least `MIN_STATES` states, else `NumpyStages` (the numpy expressions the
-method always used, bit for bit).  Both have the same three methods and
-return new arrays.  The sums are the same in exact arithmetic; their
-roundings differ in the last bits (a BLAS kernel may sum in another order
-or fuse a multiply-add; the compiled loops add the products in stage
-order, contraction off, see `_stages.c`).
+method always used, bit for bit).  Both have the same four methods
+(`combine`, `dense`, `error`: new arrays; `distance2`, the stiffness
+test's squared distances: a float).  The sums are the same in exact
+arithmetic; their roundings differ in the last bits (a BLAS kernel may sum
+in another order or fuse a multiply-add; the compiled loops add the
+products in stage order, contraction off, see `_stages.c`).  The squared
+distances are BLAS dot products in numpy: for 10^5 states a threaded dot
+took 12 ms where one thread takes under 1 ms.
 
 These wrappers live apart from `kernels` (the history reads): another
 extension, another caller, and no threads of their own.
@@ -105,6 +108,12 @@ class NumpyStages:
         scale = atol + rtol * np.maximum(np.abs(x), np.abs(x_new))
         return h * E.dot(K) / scale
 
+    @staticmethod
+    def distance2(a, b):
+        """``|a - b|^2`` (a float)."""
+        d = a - b
+        return float(np.dot(d, d))
+
 
 class CompiledStages:
     """The same arithmetic in the C extension `_stages`: each product one
@@ -125,6 +134,8 @@ class CompiledStages:
                 + ")")
         self._combine, self._dense, self._error = (mod.combine, mod.dense,
                                                    mod.error)
+        #: ``|a - b|^2`` (a float; the squares added in order)
+        self.distance2 = mod.distance2
 
     def combine(self, x, h, coeffs, K):
         """``x + h * coeffs @ K[:len(coeffs)]`` (no x term if x is None):
