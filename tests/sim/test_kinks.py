@@ -90,9 +90,12 @@ def test_constant_leaders_keep_the_sub_steps_accurate():
     x0 = np.random.default_rng(6).uniform(-1, 1, 30)
     e_split, e_over, _ = _errors(sys, plain, np.linspace(0, 3, 31), x0)
     # (measured: 1.5e-6 split, 9.9e-6 stepping over; the same ring without
-    # the leader: 2.5e-6 and 6.2e-6)
+    # the leader: 2.5e-6 and 6.2e-6.  Stepping over, 36-45 of ~120 steps
+    # are rejected, and last-bit changes move that error: 4.2e-6 to 1.0e-5
+    # over x0 scaled by 1 + k 2e-16, k < 8, with numpy's or the compiled
+    # stage sums; the sub-steps' 1.53e-6 does not move)
     assert e_split < 2e-6
-    assert e_split < e_over / 4
+    assert e_split < e_over / 2
 
 
 def test_sub_steps_at_kinks_are_as_accurate_as_landing_on_them():
