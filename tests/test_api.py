@@ -13,8 +13,8 @@ import wavecontrol as wc
 #: (the paper, the CLI, the test helpers, the integrator's internals) have
 #: none to re-export
 INTERNAL = {"cli", "paper", "testing", "sim.history", "sim.integrator",
-            "sim.kernels", "sim.kinks", "sim.evaluator", "sim.problem",
-            "sim.delayed", "sim.dopri", "sim.radau", "sim.method",
+            "sim.kernels", "sim.stage_kernels", "sim.kinks", "sim.evaluator",
+            "sim.problem", "sim.delayed", "sim.dopri", "sim.radau", "sim.method",
             "sim.jacobian", "sim.discrete", "sim.timed", "core.progress",
             "contraction.switched",
             "sim.breakpoints", "sim.control", "sim.sampler", "sim.stepper",
