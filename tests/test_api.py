@@ -14,9 +14,9 @@ import wavecontrol as wc
 #: none to re-export
 INTERNAL = {"cli", "paper", "testing", "sim.history", "sim.integrator",
             "sim.kernels", "sim.stage_kernels", "sim.kinks", "sim.evaluator",
-            "sim.problem", "sim.delayed", "sim.dopri", "sim.radau", "sim.method",
-            "sim.jacobian", "sim.discrete", "sim.timed", "core.progress",
-            "contraction.switched",
+            "sim.problem", "sim.delayed", "sim.dopri", "sim.radau",
+            "sim.method", "sim.jacobian", "sim.discrete", "sim.timed",
+            "core.progress", "contraction.switched",
             "sim.breakpoints", "sim.control", "sim.sampler", "sim.stepper",
             "sim.jumps"}
 MODULES = [m.name[len("wavecontrol."):] for m in
