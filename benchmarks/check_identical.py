@@ -11,7 +11,8 @@ cores' matrices and declarations, and bench_small_dde.py's systems: the
 small DDE as a diagram and as one block, five FOPDT + PI loops) once with
 each checkout on ``PYTHONPATH`` (each in its own process), and compares
 every array with ``np.array_equal``, along with the success flags and
-messages.
+messages; for the float arrays that differ, the largest difference, also
+over the largest value of its array.
 
     python benchmarks/check_identical.py --ref /path/to/other/checkout
         [--this /path/to/this/checkout] [--only NAME ...] [--keep DIR]
@@ -340,6 +341,30 @@ def dump(path, names):
     np.savez(path, **out)
 
 
+def _sizes(R, N, keys):
+    """How far the differing float arrays of one case are apart: the
+    largest |this - ref| and that over the largest |ref| of its array."""
+    worst_abs = worst_rel = 0.0
+    for k in keys:
+        if k not in R.files or k not in N.files:
+            continue
+        a, b = R[k], N[k]
+        if a.shape != b.shape or a.dtype.kind != "f":
+            continue
+        fin = np.isfinite(a) & np.isfinite(b)
+        if not np.array_equal(fin, np.isfinite(a) | np.isfinite(b)):
+            return " (finite in one only)"
+        if not fin.any():
+            continue
+        d = float(np.max(np.abs(a[fin] - b[fin])))
+        scale = float(np.max(np.abs(a[fin])))
+        worst_abs = max(worst_abs, d)
+        worst_rel = max(worst_rel, d / scale if scale else d)
+    if not worst_abs:
+        return ""
+    return f" (max |diff| {worst_abs:.1e}, {worst_rel:.1e} of max |ref|)"
+
+
 def run_in(tree, path, names):
     env = dict(os.environ, PYTHONPATH=tree)
     subprocess.run([sys.executable, os.path.abspath(__file__), "--dump",
@@ -380,7 +405,7 @@ def main():
         diffs += [k.split("/", 1)[1] for k in N.files
                   if k.startswith(name + "/") and k not in R.files]
         status = "identical" if not diffs else "DIFFERS in " + ", ".join(
-            diffs)
+            diffs) + _sizes(R, N, [f"{name}/{d}" for d in diffs])
         what = (f"y{R[name + '/y'].shape} success="
                 f"{bool(R[name + '/success'])}" if name + "/y" in R.files
                 else f"{len(keys)} arrays")
