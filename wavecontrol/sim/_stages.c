@@ -29,7 +29,7 @@
 
 #define NB 8                        /* buffers of one call */
 #define MAXS 16                     /* stages of dense() */
-#define BLOCK 512                   /* states summed at a time */
+#define BLOCK 512                   /* states summed at a time (sums) */
 #define NC 4                        /* columns of the dense output */
 
 typedef struct {
@@ -202,21 +202,25 @@ static PyObject *stages_dense(PyObject *self, PyObject *const *argv,
     }
     double *Q = vq->buf;
     const double *P = vp->buf, *K = vk->buf;
-    /* the products h P[s, c] formed first (numpy's h * P), by column */
-    double hp[NC][MAXS];
+    /* the products h P[s, c] formed first (numpy's h * P) */
+    double hp[MAXS][NC];
     for (Py_ssize_t r = 0; r < ns; r++)
         for (int c = 0; c < NC; c++)
-            hp[c][r] = h * P[r * NC + c];
+            hp[r][c] = h * P[r * NC + c];
     Py_BEGIN_ALLOW_THREADS
-    double acc[NC][BLOCK];
-    for (Py_ssize_t j0 = 0; j0 < nx; j0 += BLOCK) {
-        const Py_ssize_t m = nx - j0 < BLOCK ? nx - j0 : BLOCK;
+    for (Py_ssize_t j = 0; j < nx; j++) {
+        const double *k = K + j;
+        double q[NC];
         for (int c = 0; c < NC; c++)
-            sums(acc[c], hp[c], ns, K + j0, nx, m);
-        double *q = Q + j0 * NC;
-        for (Py_ssize_t i = 0; i < m; i++)
+            q[c] = hp[0][c] * k[0];
+        for (Py_ssize_t r = 1; r < ns; r++) {
+            const double kr = k[r * nx];
             for (int c = 0; c < NC; c++)
-                q[i * NC + c] = acc[c][i];
+                q[c] += hp[r][c] * kr;
+        }
+        double *o = Q + j * NC;
+        for (int c = 0; c < NC; c++)
+            o[c] = q[c];
     }
     Py_END_ALLOW_THREADS
     release(&B);
