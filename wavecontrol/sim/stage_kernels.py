@@ -36,10 +36,12 @@ __all__ = ["MIN_STATES", "CompiledStages", "NumpyStages", "arithmetic",
            "available"]
 
 #: states from which a Dormand-Prince step uses the compiled arithmetic:
-#: every system (a compiled call costs 0.6-0.8 us where the numpy
-#: expression it replaces costs 1.4-3.7 us for a handful of states, and it
-#: is no slower up to 10^4 states and 1.3-10 times faster at 10^5; the
-#: tests raise it to reach the numpy path)
+#: every system.  Per call, CPU time on one BLAS thread: for up to 100
+#: states 0.6-0.8 us compiled against 1.4-3.9 us for the numpy expression
+#: it replaces (2-4 times less), for 10^3-10^4 states at most as much, at
+#: 10^5 as much for the stage sums and the error estimate and 8 times less
+#: for the dense output (numpy's transposed copy); with OpenBLAS's threads
+#: numpy only costs more CPU.  (The tests raise it to reach numpy.)
 MIN_STATES = 1
 
 _state = {"loaded": False, "module": None, "why": None}
