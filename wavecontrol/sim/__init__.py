@@ -1,5 +1,6 @@
 """Time responses: `simulate`, its stepping loop (`integrator`) and methods
-(`dopri`, `radau`, described to the loop by `method`; the implicit
+(`dopri`, its stage arithmetic compiled in `_stages.c` when built,
+`stage_kernels`; `radau`; described to the loop by `method`; the implicit
 method's Jacobian in `jacobian`; the reads of a step in `delayed`; exact
 discrete-time stepping in `discrete`),
 the dense delay-line history and its compiled reads (`history`,
