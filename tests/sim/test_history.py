@@ -826,3 +826,121 @@ def test_compiled_coupling_rejects_bad_arrays():
     badptr[5] = badptr[4] - 1
     with pytest.raises(ValueError, match="outside the matrix"):
         call(0, badptr)
+
+
+def _channel_ordered(counts, rng, unit=False):
+    """A CSR matrix whose row i holds counts[i] consecutive channels."""
+    import scipy.sparse as sp
+    counts = np.asarray(counts)
+    nd = int(counts.sum())
+    indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
+    data = np.ones(nd) if unit else rng.standard_normal(nd)
+    return sp.csr_matrix((data, np.arange(nd, dtype=np.int32), indptr),
+                         shape=(counts.size, nd))
+
+
+@needs_jit
+@pytest.mark.parametrize("threads", [False, True])
+@pytest.mark.parametrize("unit", [False, True])
+def test_reduced_read_is_the_matrix_times_the_read(threads, unit,
+                                                   monkeypatch):
+    # V = M @ W to the bit (W the plain stage read, M's sums in channel
+    # order as scipy's), the cursors as the plain read's; rows without
+    # channels, a row of more channels than one batch (512), sub-pieces
+    rng = np.random.default_rng(21)
+    counts = np.concatenate([rng.integers(0, 6, 400), [1300], [0, 3]])
+    M = _channel_ordered(counts, rng, unit)
+    nd = M.shape[1]
+    assert kernels.channel_ordered(M, nd)
+    h = ChannelHistory(nd, 4, capacity=8, keep=np.inf)
+    edges = [0.0]
+    for j in range(30):
+        edges.append(edges[-1] + rng.uniform(0.02, 0.08))
+        sub = None
+        if j == 20:
+            mid = 0.5 * (edges[-2] + edges[-1])
+            sub = ([5, 5, 1500, 1500], [edges[-2], mid, edges[-2], mid],
+                   [mid, edges[-1], mid, edges[-1]],
+                   rng.standard_normal((4, 5)))
+        h.append(edges[-2], edges[-1], rng.standard_normal((nd, 5)),
+                 sub=sub)
+    if threads:
+        monkeypatch.setattr(kernels, "MIN_CHANNELS_THREADED", 100)
+        monkeypatch.setenv("WAVECONTROL_THREADS", str(max(2,
+                                                          kernels._cores())))
+    tau = rng.uniform(0.05, 0.6, nd)
+    read = h.reduced_reader(tau, M)
+    c = np.array([0.2, 0.3, 0.8, 8 / 9, 1.0])
+    for t in (edges[22] - 0.01, edges[-1] - 0.03):
+        rows_t = t + c * 0.05
+        shifts = (0.5 - c) * 1e-9 * 0.05
+        start = h.cursor(t - tau)
+        nxt, want_nxt = (np.empty(nd, dtype=np.int64) for _ in range(2))
+        V = read(rows_t, shifts, start.copy(), nxt)
+        W = h.read_rows(rows_t, shifts, tau, start.copy(), want_nxt)
+        np.testing.assert_array_equal(V, (M @ W.T).T)
+        np.testing.assert_array_equal(nxt, want_nxt)
+        # against a dense product: the sums themselves
+        np.testing.assert_allclose(V, W @ M.toarray().T, rtol=1e-12,
+                                   atol=1e-12)
+        assert np.all(V[:, counts == 0] == 0.0)
+
+
+@needs_jit
+def test_reduced_reader_declines_what_it_cannot_take():
+    import scipy.sparse as sp
+    rng = np.random.default_rng(3)
+    M = _channel_ordered([2, 3, 1], rng)
+    h = ChannelHistory(6, 4)
+    tau = np.full(6, 0.1)
+    assert h.reduced_reader(tau, M) is not None
+    # channels out of order, repeated, missing; other index types
+    P = M[:, [1, 0, 2, 3, 4, 5]].tocsr()
+    assert not kernels.channel_ordered(P, 6)
+    assert h.reduced_reader(tau, P) is None
+    twice = sp.csr_matrix(np.ones((2, 6)))
+    assert not kernels.channel_ordered(twice, 6)
+    short = _channel_ordered([2, 3], rng)
+    assert not kernels.channel_ordered(short, 6)
+    wide = M.copy()
+    wide.indices = wide.indices.astype(np.int64)
+    assert not kernels.channel_ordered(wide, 6)
+    assert not kernels.channel_ordered(M.tocsc(), 6)
+    assert ChannelHistory(5, 4).reduced_reader(tau[:5], M) is None
+
+
+@needs_jit
+def test_compiled_reduced_read_rejects_bad_arrays():
+    from wavecontrol.sim import _reads
+    h, edges, rng = _filled(nd=6, npieces=5, seed=4)
+    M = _channel_ordered([2, 3, 1], rng)
+    tau = np.full(6, 0.01)
+    rows_t = np.array([edges[-1] - 0.02])
+    V = np.empty((1, 3))
+    cur = h.cursor(rows_t[0] - tau)
+    nxt = np.empty(6, dtype=np.int64)
+    good = [h._tb, h._n, h._coef, h._chan, tau, rows_t, np.zeros(1),
+            M.indptr, M.data, cur, nxt, V, 0, 3, *h._sub()]
+    _reads.reduced(*good)
+    np.testing.assert_array_equal(V, (M @ h.read_rows(
+        rows_t, np.zeros(1), tau, cur).T).T)
+
+    def bad(pos, value, match):
+        args = list(good)
+        args[pos] = value
+        with pytest.raises((TypeError, ValueError), match=match):
+            _reads.reduced(*args)
+    bad(7, M.indptr[:-1], "indptr must have")
+    bad(7, M.indptr[::-1].copy(), "indptr must increase")
+    bad(7, M.indptr.astype(np.int64), "indptr must be a 1-d array of int32")
+    bad(8, M.data[:-1], "data one per channel")
+    bad(11, np.empty((2, 3)), "one entry per row")
+    many = list(good)
+    many[5], many[6], many[11] = np.full(9, rows_t[0]), np.zeros(9), \
+        np.empty((9, 3))
+    with pytest.raises(ValueError, match="more rows than a reduced read"):
+        _reads.reduced(*many)
+    bad(13, 4, "column range")
+    bad(12, -1, "column range")
+    with pytest.raises(TypeError, match="20 or 22 arguments"):
+        _reads.reduced(*good[:-1])

@@ -20,7 +20,7 @@
 #include <intrin.h>
 #endif
 
-#define NB 16                       /* buffers of read() */
+#define NB 20                       /* buffers of read() and reduced() */
 
 typedef struct {
     Py_buffer v[NB];
@@ -116,7 +116,15 @@ typedef struct {
     const int64_t *rows, *cur, *sptr, *sfirst, *skey;
     int64_t *nxt;
     double *out;
-    Py_ssize_t n, m, nrows, ldo, lds, ns, k0, k1;
+    /* channel k's values go to out + (k - obase) + r * ldo (obase 0, but
+     * for the reads into a batch's buffer of `reduced`) */
+    Py_ssize_t n, m, nrows, ldo, lds, ns, k0, k1, obase;
+    /* reduced(): V (m, nv) and the channels of its columns (CSR indptr,
+     * values or NULL for 1) */
+    const int32_t *rptr;
+    const double *rdata;
+    double *V;
+    Py_ssize_t nv;
 } args;
 
 /* rows of an ordered read held in local arrays (more take the loop's
@@ -155,7 +163,7 @@ read_ordered(const args *A, Py_ssize_t k, int64_t q, int64_t p,
     const double *tb = A->tb;
     const Py_ssize_t n = A->n, nrows = A->nrows, ldo = A->ldo;
     const double tk = A->tau[k];
-    double *o = A->out + k;
+    double *o = A->out + (k - A->obase);
     double s = rt[0] - tk;
     double si = s + sh[0];
     while (p < n - 1 && tb[p + 1] <= si)
@@ -267,7 +275,7 @@ static int loop(const args *A)
         }
         p = p0;
         const double tk = A->tau[k];
-        double *o = A->out + k;
+        double *o = A->out + (k - A->obase);
         /* general: rows in any order, sub-pieces */
         double a = 0.0, b = 0.0;
         const double *c = NULL;
@@ -335,58 +343,70 @@ static int loop(const args *A)
     return 0;
 }
 
-static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t nargs)
+/* The buffers and arguments shared by read() and reduced(): argv holds
+ * (tb, n, coef, rows, tau, rows_t, shifts, X7, X8, cur, nxt, out, k0, k1,
+ * sptr, sfirst, skey, sta, stb, scoef[, counter, chunk]); X7, X8 are S, SI
+ * (or None, None) for read() and indptr, data (or None) for reduced(),
+ * whose `out` is V (m, nv) and k0, k1 a range of its columns.  0, or -1
+ * with the error set (B released). */
+static int setup(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
+                 int reduced)
 {
-    (void)self;
+    const char *fn = B->fn;
     if (nargs != 20 && nargs != 22) {
         PyErr_Format(PyExc_TypeError,
-                     "read: 20 or 22 arguments expected, got %zd", nargs);
-        return NULL;
+                     "%s: 20 or 22 arguments expected, got %zd", fn, nargs);
+        return -1;
     }
     Py_ssize_t n, k0, k1;
     if (as_index(argv[1], "n", &n) || as_index(argv[12], "k0", &k0) ||
         as_index(argv[13], "k1", &k1))
-        return NULL;
-    const int times = argv[7] != Py_None;
-    bufs B = {.n = 0, .fn = "read"};
-    /* B.v: tb coef rows tau cur nxt out sptr sfirst skey sta stb scoef,
-     * then rows_t shifts, or S SI */
-    if (take(&B, argv[0], "tb", 'd', 1, 0) ||
-        take(&B, argv[2], "coef", 'd', 3, 0) ||
-        take(&B, argv[3], "rows", 'q', 1, 0) ||
-        take(&B, argv[4], "tau", 'd', 1, 0) ||
-        take(&B, argv[9], "cur", 'q', 1, 0) ||
-        take(&B, argv[10], "nxt", 'q', 1, 1) ||
-        take(&B, argv[11], "out", 'd', 2, 1) ||
-        take(&B, argv[14], "sptr", 'q', 1, 0) ||
-        take(&B, argv[15], "sfirst", 'q', 2, 0) ||
-        take(&B, argv[16], "skey", 'q', 1, 0) ||
-        take(&B, argv[17], "sta", 'd', 1, 0) ||
-        take(&B, argv[18], "stb", 'd', 1, 0) ||
-        take(&B, argv[19], "scoef", 'd', 2, 0) ||
-        (times ? take(&B, argv[7], "S", 'd', 2, 0) ||
-                 take(&B, argv[8], "SI", 'd', 2, 0)
-               : take(&B, argv[5], "rows_t", 'd', 1, 0) ||
-                 take(&B, argv[6], "shifts", 'd', 1, 0))) {
-        release(&B);
-        return NULL;
+        return -1;
+    const int times = !reduced && argv[7] != Py_None;
+    const int unit = reduced && argv[8] == Py_None;
+    /* B->v: tb coef rows tau cur nxt out sptr sfirst skey sta stb scoef,
+     * then rows_t shifts (or S SI), then indptr [data] of reduced() */
+    if (take(B, argv[0], "tb", 'd', 1, 0) ||
+        take(B, argv[2], "coef", 'd', 3, 0) ||
+        take(B, argv[3], "rows", 'q', 1, 0) ||
+        take(B, argv[4], "tau", 'd', 1, 0) ||
+        take(B, argv[9], "cur", 'q', 1, 0) ||
+        take(B, argv[10], "nxt", 'q', 1, 1) ||
+        take(B, argv[11], reduced ? "V" : "out", 'd', 2, 1) ||
+        take(B, argv[14], "sptr", 'q', 1, 0) ||
+        take(B, argv[15], "sfirst", 'q', 2, 0) ||
+        take(B, argv[16], "skey", 'q', 1, 0) ||
+        take(B, argv[17], "sta", 'd', 1, 0) ||
+        take(B, argv[18], "stb", 'd', 1, 0) ||
+        take(B, argv[19], "scoef", 'd', 2, 0) ||
+        (times ? take(B, argv[7], "S", 'd', 2, 0) ||
+                 take(B, argv[8], "SI", 'd', 2, 0)
+               : take(B, argv[5], "rows_t", 'd', 1, 0) ||
+                 take(B, argv[6], "shifts", 'd', 1, 0)) ||
+        (reduced && take(B, argv[7], "indptr", 'i', 1, 0)) ||
+        (reduced && !unit && take(B, argv[8], "data", 'd', 1, 0))) {
+        release(B);
+        return -1;
     }
-    const Py_buffer *tb = &B.v[0], *coef = &B.v[1], *rows = &B.v[2],
-                    *tau = &B.v[3], *cur = &B.v[4], *nxt = &B.v[5],
-                    *out = &B.v[6], *sptr = &B.v[7], *sfirst = &B.v[8],
-                    *skey = &B.v[9], *sta = &B.v[10], *stb = &B.v[11],
-                    *scoef = &B.v[12], *x = &B.v[13], *y = &B.v[14];
+    const Py_buffer *tb = &B->v[0], *coef = &B->v[1], *rows = &B->v[2],
+                    *tau = &B->v[3], *cur = &B->v[4], *nxt = &B->v[5],
+                    *out = &B->v[6], *sptr = &B->v[7], *sfirst = &B->v[8],
+                    *skey = &B->v[9], *sta = &B->v[10], *stb = &B->v[11],
+                    *scoef = &B->v[12], *x = &B->v[13], *y = &B->v[14];
     const Py_ssize_t nch = rows->shape[0], ns = skey->shape[0];
     const Py_ssize_t m = out->shape[0];
+    /* reduced(): out's columns are V's, k0 <= k1 a range of them */
+    const Py_ssize_t ncols = reduced ? out->shape[1] : nch;
     const char *bad = NULL;
     if (n < 1 || tb->shape[0] < n + 1 || coef->shape[0] < n ||
         coef->shape[2] != 5 || sptr->shape[0] < n + 1)
         bad = "history arrays (tb, coef, sptr) shorter than n pieces";
     else if (tau->shape[0] != nch || cur->shape[0] != nch ||
-             nxt->shape[0] != nch || out->shape[1] != nch)
+             nxt->shape[0] != nch || (!reduced && out->shape[1] != nch))
         bad = "rows, tau, cur, nxt and the columns of out differ in length";
-    else if (k0 < 0 || k1 < k0 || k1 > nch)
-        bad = "channel range k0, k1 outside the channels";
+    else if (k0 < 0 || k1 < k0 || k1 > ncols)
+        bad = reduced ? "column range k0, k1 outside V"
+                      : "channel range k0, k1 outside the channels";
     else if (sta->shape[0] != ns || stb->shape[0] != ns ||
              scoef->shape[0] != ns || scoef->shape[1] != 5 ||
              (ns > 0 && (sfirst->shape[0] < n ||
@@ -397,65 +417,154 @@ static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t na
                    : x->shape[0] != m || y->shape[0] != m)
         bad = times ? "S and SI must be shaped like out"
                     : "rows_t and shifts must have one entry per row of out";
+    else if (reduced && (B->v[15].shape[0] != ncols + 1 ||
+                         (!unit && B->v[16].shape[0] != nch)))
+        bad = "indptr must have V's columns + 1 entries and data one per "
+              "channel";
+    else if (reduced && m > MAX_ORDERED)
+        bad = "V has more rows than a reduced read takes (8)";
+    if (!bad && reduced) {
+        /* channel k of V's column v: indptr[v] <= k < indptr[v + 1] */
+        const int32_t *ptr = B->v[15].buf;
+        for (Py_ssize_t v = 0; v < ncols && !bad; v++)
+            if (ptr[v] < 0 || ptr[v + 1] < ptr[v] || ptr[v + 1] > nch)
+                bad = "indptr must increase from >= 0 to at most the "
+                      "channels";
+    }
     if (bad) {
-        PyErr_Format(PyExc_ValueError, "read: %s", bad);
-        release(&B);
-        return NULL;
+        PyErr_Format(PyExc_ValueError, "%s: %s", fn, bad);
+        release(B);
+        return -1;
     }
-    args A;
-    memset(&A, 0, sizeof A);
-    A.tb = tb->buf;
-    A.coef = coef->buf;
-    A.rows = rows->buf;
-    A.tau = tau->buf;
-    A.cur = cur->buf;
-    A.nxt = nxt->buf;
-    A.out = out->buf;
-    A.sptr = sptr->buf;
-    A.sfirst = sfirst->buf;
-    A.skey = skey->buf;
-    A.sta = sta->buf;
-    A.stb = stb->buf;
-    A.scoef = scoef->buf;
+    memset(A, 0, sizeof *A);
+    A->tb = tb->buf;
+    A->coef = coef->buf;
+    A->rows = rows->buf;
+    A->tau = tau->buf;
+    A->cur = cur->buf;
+    A->nxt = nxt->buf;
+    A->out = out->buf;
+    A->sptr = sptr->buf;
+    A->sfirst = sfirst->buf;
+    A->skey = skey->buf;
+    A->sta = sta->buf;
+    A->stb = stb->buf;
+    A->scoef = scoef->buf;
     if (times) {
-        A.S = x->buf;
-        A.SI = y->buf;
+        A->S = x->buf;
+        A->SI = y->buf;
     } else {
-        A.rows_t = x->buf;
-        A.shifts = y->buf;
+        A->rows_t = x->buf;
+        A->shifts = y->buf;
     }
-    A.n = n;
-    A.m = m;
-    A.nrows = coef->shape[1];
-    A.ldo = nch;
-    A.lds = nch;
-    A.ns = ns;
-    A.k0 = k0;
-    A.k1 = k1;
+    if (reduced) {
+        A->rptr = B->v[15].buf;
+        A->rdata = unit ? NULL : B->v[16].buf;
+        A->V = out->buf;
+        A->nv = ncols;
+    }
+    A->n = n;
+    A->m = m;
+    A->nrows = coef->shape[1];
+    A->ldo = nch;
+    A->lds = nch;
+    A->ns = ns;
+    A->k0 = k0;
+    A->k1 = k1;
+    return 0;
+}
+
+/* channels of one batch of a reduced read (their values in a local
+ * buffer of MAX_ORDERED x RBUF doubles) */
+#define RBUF 512
+
+/* V[:, v] for the columns k0 <= v < k1 of a reduced read: the channels'
+ * values read in batches into a local buffer, then each column's sum over
+ * its channels, from 0 and in channel order (a CSR product's order, so
+ * that V equals M @ W to the bit, W the plain read). */
+static int reduced_loop(const args *A0)
+{
+    args A = *A0;
+    double buf[MAX_ORDERED * RBUF];
+    double acc[MAX_ORDERED];
+    const int32_t *ptr = A0->rptr;
+    const double *data = A0->rdata;
+    const Py_ssize_t m = A0->m, nv = A0->nv, v1 = A0->k1;
+    Py_ssize_t u = A0->k0;
+    int64_t c = ptr[u];
+    const int64_t cend = ptr[v1];
+    for (Py_ssize_t r = 0; r < m; r++)
+        acc[r] = 0.0;
+    A.out = buf;
+    A.obase = 0;
+    while (c < cend) {
+        const int64_t ce = cend - c > RBUF ? c + RBUF : cend;
+        const Py_ssize_t w = ce - c;
+        A.k0 = c;
+        A.k1 = ce;
+        A.obase = c;
+        A.ldo = w;
+        if (loop(&A) < 0)
+            return -1;
+        for (int64_t j = c; j < ce; j++) {
+            while (j >= ptr[u + 1]) {           /* column u complete */
+                for (Py_ssize_t r = 0; r < m; r++) {
+                    A0->V[r * nv + u] = acc[r];
+                    acc[r] = 0.0;
+                }
+                u++;
+            }
+            const double *b = buf + (j - c);
+            if (data) {
+                const double a = data[j];
+                for (Py_ssize_t r = 0; r < m; r++)
+                    acc[r] += a * b[r * w];
+            } else {
+                for (Py_ssize_t r = 0; r < m; r++)
+                    acc[r] += b[r * w];
+            }
+        }
+        c = ce;
+    }
+    for (; u < v1; u++)
+        for (Py_ssize_t r = 0; r < m; r++) {
+            A0->V[r * nv + u] = acc[r];
+            acc[r] = 0.0;
+        }
+    return 0;
+}
+
+/* body(A) over A's range k0 <= k < k1, or (22 arguments: a shared counter
+ * and a chunk) over the chunks of it this caller takes from the counter,
+ * without the GIL; 0, or -1 with the error set.  B released. */
+static int run(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
+               int (*body)(const args *))
+{
+    const char *fn = B->fn;
     int rc = 0;
     if (nargs == 22) {
-        /* channels k0 <= k < k1 shared with other callers in chunks: each
-         * takes the next chunk from the counter until none is left */
+        /* k0 <= k < k1 shared with other callers in chunks: each takes
+         * the next chunk from the counter until none is left */
         Py_ssize_t chunk;
         if (as_index(argv[21], "chunk", &chunk) ||
-            take(&B, argv[20], "counter", 'q', 1, 1)) {
-            release(&B);
-            return NULL;
+            take(B, argv[20], "counter", 'q', 1, 1)) {
+            release(B);
+            return -1;
         }
-        if (chunk < 1 || B.v[B.n - 1].shape[0] < 1) {
-            PyErr_SetString(PyExc_ValueError,
-                            "read: chunk must be >= 1 and counter hold one "
-                            "int64");
-            release(&B);
-            return NULL;
+        if (chunk < 1 || B->v[B->n - 1].shape[0] < 1) {
+            PyErr_Format(PyExc_ValueError, "%s: chunk must be >= 1 and "
+                         "counter hold one int64", fn);
+            release(B);
+            return -1;
         }
-        int64_t *counter = B.v[B.n - 1].buf;
+        int64_t *counter = B->v[B->n - 1].buf;
         if (*counter < 0) {
-            PyErr_SetString(PyExc_ValueError,
-                            "read: the counter must start at >= 0");
-            release(&B);
-            return NULL;
+            PyErr_Format(PyExc_ValueError,
+                         "%s: the counter must start at >= 0", fn);
+            release(B);
+            return -1;
         }
+        const Py_ssize_t k0 = A->k0, k1 = A->k1;
         Py_BEGIN_ALLOW_THREADS
         for (;;) {
             int64_t c = fetch_add(counter, chunk);
@@ -465,24 +574,52 @@ static PyObject *reads_read(PyObject *self, PyObject *const *argv, Py_ssize_t na
             }
             if (c >= k1 - k0)
                 break;
-            A.k0 = k0 + c;
-            A.k1 = k1 - A.k0 > chunk ? A.k0 + chunk : k1;
-            if ((rc = loop(&A)) < 0)
+            A->k0 = k0 + c;
+            A->k1 = k1 - A->k0 > chunk ? A->k0 + chunk : k1;
+            if ((rc = body(A)) < 0)
                 break;
         }
         Py_END_ALLOW_THREADS
     } else {
         Py_BEGIN_ALLOW_THREADS
-        rc = loop(&A);
+        rc = body(A);
         Py_END_ALLOW_THREADS
     }
-    release(&B);
+    release(B);
     if (rc < 0) {
-        PyErr_SetString(PyExc_ValueError,
-                        "read: a channel's row, cursor or sub-piece index "
-                        "lies outside the history");
-        return NULL;
+        PyErr_Format(PyExc_ValueError,
+                     "%s: a channel's row, cursor or sub-piece index lies "
+                     "outside the history", fn);
+        return -1;
     }
+    return 0;
+}
+
+static PyObject *reads_read(PyObject *self, PyObject *const *argv,
+                            Py_ssize_t nargs)
+{
+    (void)self;
+    bufs B = {.n = 0, .fn = "read"};
+    args A;
+    if (setup(argv, nargs, &B, &A, 0) || run(argv, nargs, &B, &A, loop))
+        return NULL;
+    Py_RETURN_NONE;
+}
+
+/* reduced(tb, n, coef, rows, tau, rows_t, shifts, indptr, data, cur, nxt,
+ * V, v0, v1, sptr, sfirst, skey, sta, stb, scoef[, counter, chunk]):
+ * V[r, v] = sum over indptr[v] <= k < indptr[v + 1] of data[k] times
+ * channel k's value at row r (data None: 1), for v0 <= v < v1, the values
+ * read as read() does (rows_t, shifts; nxt receives the cursors). */
+static PyObject *reads_reduced(PyObject *self, PyObject *const *argv,
+                               Py_ssize_t nargs)
+{
+    (void)self;
+    bufs B = {.n = 0, .fn = "reduced"};
+    args A;
+    if (setup(argv, nargs, &B, &A, 1) ||
+        run(argv, nargs, &B, &A, reduced_loop))
+        return NULL;
     Py_RETURN_NONE;
 }
 
@@ -616,6 +753,9 @@ static PyObject *reads_coupling(PyObject *self, PyObject *const *argv,
 static PyMethodDef methods[] = {
     {"read", (PyCFunction)(void (*)(void))reads_read, METH_FASTCALL,
      "Delayed values of channels k0 <= k < k1 (see kernels.read_rows)."},
+    {"reduced", (PyCFunction)(void (*)(void))reads_reduced, METH_FASTCALL,
+     "Sums of delayed values over the channels of each column of V (see "
+     "kernels.read_reduced)."},
     {"advance", (PyCFunction)(void (*)(void))reads_advance, METH_FASTCALL,
      "Cursors moved forward to the pieces holding t_now - tau."},
     {"coupling", (PyCFunction)(void (*)(void))reads_coupling, METH_FASTCALL,

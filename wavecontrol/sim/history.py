@@ -342,6 +342,26 @@ class ChannelHistory:
             return out
         return read
 
+    def reduced_reader(self, tau: np.ndarray, M):
+        """``read(rows_t, shifts, start, nxt) -> V``: the rows
+        ``V[r] = M @ read_rows(...)[r]`` in one compiled pass that forms no
+        channel values (`kernels.read_reduced`; M channel-ordered, see
+        `kernels.channel_ordered`); None when the reads are not compiled
+        or M is not in that form."""
+        if not (self.compiled and kernels.channel_ordered(M,
+                                                          self.nchannels)):
+            return None
+        chan, nv = self._chan, M.shape[0]
+        unit = kernels.unit_values(M)
+
+        def read(rows_t, shifts, start, nxt):
+            V = np.empty((rows_t.size, nv))
+            kernels.read_reduced(self._tb, self._n, self._coef, chan, tau,
+                                 rows_t, shifts, start, M, V, self._sub(),
+                                 nxt, unit)
+            return V
+        return read
+
     def read_at(self, s: np.ndarray, s_index: np.ndarray, chans: np.ndarray,
                 start: np.ndarray | None) -> np.ndarray:
         """As ``self(s, s_index, start=start, chans=chans)``, s (m, k) for

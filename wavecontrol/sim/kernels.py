@@ -32,7 +32,8 @@ import numpy as np
 __all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "WARN_CHANNELS",
            "compiled_read",
            "CompiledReadsMissing", "available", "warn_if_missing",
-           "read_rows", "advance", "coupling", "unit_values"]
+           "read_rows", "read_reduced", "advance", "coupling",
+           "unit_values", "channel_ordered"]
 
 #: channels from which `ChannelHistory` uses the compiled reads (every
 #: history; the tests raise it to reach the numpy reads)
@@ -74,7 +75,7 @@ def _nthreads() -> int:
 
 
 _state = {"loaded": False, "read": None, "advance": None, "coupling": None,
-          "why": None, "warned": False}
+          "reduced": None, "why": None, "warned": False}
 
 #: channels from which a history read in numpy because the extension is
 #: missing (not switched off) warns, once per process
@@ -117,6 +118,7 @@ def _load():
     _state["read"] = _reads.read
     _state["advance"] = _reads.advance
     _state["coupling"] = _reads.coupling
+    _state["reduced"] = _reads.reduced
 
 
 def available() -> bool:
@@ -171,6 +173,42 @@ def read_rows(tb, n, coef, rows, tau, rows_t, shifts, cur, out, sub,
     args = (tb, n, coef, rows, tau, rows_t, shifts, S, SI, cur, nxt, out, 0,
             nd, *sub, counter, chunk)
     _in_threads(fn, args, nt)
+
+
+def read_reduced(tb, n, coef, rows, tau, rows_t, shifts, cur, M, V, sub,
+                 nxt, unit=False):
+    """``V[r] = M @ W[r]`` for the delayed values W (m, nchannels) that
+    `read_rows` would give, without forming W: M a CSR matrix (nv,
+    nchannels) whose stored entries are the channels in order (see
+    `channel_ordered`), V (m, nv) written; each sum from 0 in channel
+    order, as scipy's product, so V equals ``(M @ W.T).T`` to the bit.
+    `nxt` receives the cursors as in `read_rows`; `unit`: every value of
+    M is 1 (not read).  Columns of V shared between threads for many
+    channels."""
+    fn = _state["reduced"]
+    nv = V.shape[1]
+    data = None if unit else M.data
+    nt = _nthreads() if rows.size >= MIN_CHANNELS_THREADED else 1
+    if nt == 1:
+        fn(tb, n, coef, rows, tau, rows_t, shifts, M.indptr, data, cur, nxt,
+           V, 0, nv, *sub)
+        return
+    counter = np.zeros(1, dtype=np.int64)
+    chunk = max(64, nv // (8 * nt))
+    _in_threads(fn, (tb, n, coef, rows, tau, rows_t, shifts, M.indptr, data,
+                     cur, nxt, V, 0, nv, *sub, counter, chunk), nt)
+
+
+def channel_ordered(M, nchannels) -> bool:
+    """Whether the sparse matrix M (rows, nchannels) stores each channel
+    once, in channel order row after row (CSR indices 0, 1, ..., int32,
+    float64 values): the form `read_reduced` takes."""
+    _load()
+    return (_state["reduced"] is not None and M.format == "csr"
+            and M.shape[1] == nchannels and M.nnz == nchannels
+            and M.indptr.dtype == np.int32 and M.indices.dtype == np.int32
+            and M.data.dtype == np.float64
+            and bool(np.array_equal(M.indices, np.arange(nchannels))))
 
 
 def _in_threads(fn, args, nt):
