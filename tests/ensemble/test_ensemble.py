@@ -60,7 +60,9 @@ def test_default_tolerance_is_as_accurate_as_the_single_runs():
         m = fopdt_pi(**p)
         exact = wc.simulate(m, T60, 1.0, rtol=1e-11, atol=1e-14).y
         own = np.max(np.abs(wc.simulate(m, T60, 1.0).y - exact))
-        assert np.max(np.abs(r.y - exact)) <= max(own, 1e-6)
+        # (to rounding of the error itself: 1.2037023e-6 against the
+        # single run's 1.2037019e-6 for member 1 with numpy 2.4.6)
+        assert np.max(np.abs(r.y - exact)) <= max(own * (1 + 1e-5), 1e-6)
 
 
 def test_members_of_other_sizes_stack_block_diagonally():

@@ -71,18 +71,22 @@ def test_vectorised_coupling_same_compiled_and_in_scipy(monkeypatch):
     np.testing.assert_allclose(fast, ref, atol=1e-5)
 
 
-def test_channels_follow_the_senders_and_rows_sum_in_link_order():
-    # the channels are the delayed links sorted by sender (stably); each
+def test_channels_follow_the_receivers_and_rows_sum_in_link_order():
+    # the channels are the delayed links sorted by receiver (stably); each
     # row of Kw still adds its terms in link order: Kw @ w equals, to the
-    # bit, the sums written out link by link in Python floats
+    # bit, the sums written out link by link in Python floats; and each
+    # row holds consecutive channels (the form of the reduced reads)
     rng = np.random.default_rng(4)
     edges = random_connected_graph(15, 12, seed=4)
     net = Network(edges, gain=rng.uniform(0.5, 2.0, 2 * len(edges)),
                   delays=("uniform", 0.2, 0.8, 9))
     sys = net.vectorised()
     Kw = net._cache["vec_info"]["Kw"]
-    links = sorted(range(net.nlinks), key=lambda k: net.link_src[k])
+    links = sorted(range(net.nlinks), key=lambda k: net.link_dst[k])
     np.testing.assert_array_equal(sys.delays, net.link_delays[links])
+    np.testing.assert_array_equal(Kw.indices, np.arange(Kw.shape[1]))
+    M, _ = sys.delayed_input_map
+    assert (M != Kw).nnz == 0
     channel = {k: j for j, k in enumerate(links)}
     w = rng.standard_normal(Kw.shape[1])
     want = np.zeros(Kw.shape[0])

@@ -828,30 +828,34 @@ def test_compiled_coupling_rejects_bad_arrays():
         call(0, badptr)
 
 
-def _channel_ordered(counts, rng, unit=False):
-    """A CSR matrix whose row i holds counts[i] consecutive channels."""
+def _each_once(counts, rng, unit=False, shuffle=True):
+    """A CSR matrix whose row i holds counts[i] channels, each channel in
+    one row (in a random order unless not `shuffle`)."""
     import scipy.sparse as sp
     counts = np.asarray(counts)
     nd = int(counts.sum())
     indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
     data = np.ones(nd) if unit else rng.standard_normal(nd)
-    return sp.csr_matrix((data, np.arange(nd, dtype=np.int32), indptr),
+    idx = rng.permutation(nd) if shuffle else np.arange(nd)
+    return sp.csr_matrix((data, idx.astype(np.int32), indptr),
                          shape=(counts.size, nd))
 
 
 @needs_jit
 @pytest.mark.parametrize("threads", [False, True])
-@pytest.mark.parametrize("unit", [False, True])
-def test_reduced_read_is_the_matrix_times_the_read(threads, unit,
+@pytest.mark.parametrize("unit, shuffle", [(False, True), (True, True),
+                                           (False, False)])
+def test_reduced_read_is_the_matrix_times_the_read(threads, unit, shuffle,
                                                    monkeypatch):
-    # V = M @ W to the bit (W the plain stage read, M's sums in channel
+    # V = M @ W to the bit (W the plain stage read, M's sums in stored
     # order as scipy's), the cursors as the plain read's; rows without
-    # channels, a row of more channels than one batch (512), sub-pieces
+    # channels, a row of more channels than one batch (512), sub-pieces,
+    # channels in and out of order
     rng = np.random.default_rng(21)
     counts = np.concatenate([rng.integers(0, 6, 400), [1300], [0, 3]])
-    M = _channel_ordered(counts, rng, unit)
+    M = _each_once(counts, rng, unit, shuffle)
     nd = M.shape[1]
-    assert kernels.channel_ordered(M, nd)
+    assert kernels.reads_each_once(M, nd)
     h = ChannelHistory(nd, 4, capacity=8, keep=np.inf)
     edges = [0.0]
     for j in range(30):
@@ -890,22 +894,25 @@ def test_reduced_read_is_the_matrix_times_the_read(threads, unit,
 def test_reduced_reader_declines_what_it_cannot_take():
     import scipy.sparse as sp
     rng = np.random.default_rng(3)
-    M = _channel_ordered([2, 3, 1], rng)
+    M = _each_once([2, 3, 1], rng)
     h = ChannelHistory(6, 4)
     tau = np.full(6, 0.1)
     assert h.reduced_reader(tau, M) is not None
-    # channels out of order, repeated, missing; other index types
-    P = M[:, [1, 0, 2, 3, 4, 5]].tocsr()
-    assert not kernels.channel_ordered(P, 6)
+    # a channel twice (and one missing), every channel twice, too few
+    # channels; other index types and formats
+    P = M.copy()
+    P.indices = P.indices.copy()
+    P.indices[0] = P.indices[1]
+    assert not kernels.reads_each_once(P, 6)
     assert h.reduced_reader(tau, P) is None
     twice = sp.csr_matrix(np.ones((2, 6)))
-    assert not kernels.channel_ordered(twice, 6)
-    short = _channel_ordered([2, 3], rng)
-    assert not kernels.channel_ordered(short, 6)
+    assert not kernels.reads_each_once(twice, 6)
+    short = _each_once([2, 3], rng)
+    assert not kernels.reads_each_once(short, 6)
     wide = M.copy()
     wide.indices = wide.indices.astype(np.int64)
-    assert not kernels.channel_ordered(wide, 6)
-    assert not kernels.channel_ordered(M.tocsc(), 6)
+    assert not kernels.reads_each_once(wide, 6)
+    assert not kernels.reads_each_once(M.tocsc(), 6)
     assert ChannelHistory(5, 4).reduced_reader(tau[:5], M) is None
 
 
@@ -913,14 +920,14 @@ def test_reduced_reader_declines_what_it_cannot_take():
 def test_compiled_reduced_read_rejects_bad_arrays():
     from wavecontrol.sim import _reads
     h, edges, rng = _filled(nd=6, npieces=5, seed=4)
-    M = _channel_ordered([2, 3, 1], rng)
+    M = _each_once([2, 3, 1], rng)
     tau = np.full(6, 0.01)
     rows_t = np.array([edges[-1] - 0.02])
     V = np.empty((1, 3))
     cur = h.cursor(rows_t[0] - tau)
     nxt = np.empty(6, dtype=np.int64)
     good = [h._tb, h._n, h._coef, h._chan, tau, rows_t, np.zeros(1),
-            M.indptr, M.data, cur, nxt, V, 0, 3, *h._sub()]
+            M.indptr, M.indices, cur, nxt, V, 0, 3, *h._sub(), M.data]
     _reads.reduced(*good)
     np.testing.assert_array_equal(V, (M @ h.read_rows(
         rows_t, np.zeros(1), tau, cur).T).T)
@@ -933,7 +940,13 @@ def test_compiled_reduced_read_rejects_bad_arrays():
     bad(7, M.indptr[:-1], "indptr must have")
     bad(7, M.indptr[::-1].copy(), "indptr must increase")
     bad(7, M.indptr.astype(np.int64), "indptr must be a 1-d array of int32")
-    bad(8, M.data[:-1], "data one per channel")
+    bad(20, M.data[:-1], "data as many as indices")
+    bad(8, np.array([0, 1, 2, 3, 4, 9], dtype=np.int32), "outside the "
+        "history")
+    short = list(good)
+    short[8], short[20] = M.indices[:-1], M.data[:-1]
+    with pytest.raises(ValueError, match="at most the number of indices"):
+        _reads.reduced(*short)
     bad(11, np.empty((2, 3)), "one entry per row")
     many = list(good)
     many[5], many[6], many[11] = np.full(9, rows_t[0]), np.zeros(9), \
@@ -942,5 +955,5 @@ def test_compiled_reduced_read_rejects_bad_arrays():
         _reads.reduced(*many)
     bad(13, 4, "column range")
     bad(12, -1, "column range")
-    with pytest.raises(TypeError, match="20 or 22 arguments"):
+    with pytest.raises(TypeError, match="21 or 23 arguments"):
         _reads.reduced(*good[:-1])

@@ -37,12 +37,13 @@ def test_network_declares_its_nodes_as_blocks():
     sys, plain = _ring(6)
     sb, cb = sys.state_blocks
     np.testing.assert_array_equal(sb, np.arange(6))
-    # the channels follow the links sorted by sender (link order among
-    # one sender's): channel k is received by that link's receiver
+    # the channels follow the links sorted by receiver (link order among
+    # one receiver's): channel k is received by that link's receiver
     net = wc.consensus_network(wc.ring_graph(6),
                                delays=("uniform", 0.3, 0.7, 3))
-    by_sender = sorted(range(net.nlinks), key=lambda k: net.link_src[k])
-    np.testing.assert_array_equal(cb, net.link_dst[by_sender])
+    by_receiver = sorted(range(net.nlinks), key=lambda k: net.link_dst[k])
+    np.testing.assert_array_equal(cb, net.link_dst[by_receiver])
+    np.testing.assert_array_equal(cb, np.sort(cb))
     assert plain.state_blocks is None
     assert sys.with_delays(sys.delays * 2).state_blocks is sys.state_blocks
     # a leader that is a function of time makes its followers

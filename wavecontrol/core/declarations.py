@@ -135,3 +135,32 @@ def _check_state_blocks(blocks, nd, nx, nu, entry_map):
                 f"{lo[k]} and {hi[k]}; each channel entry must be a map of "
                 "one block's states")
     return tuple(out)
+
+
+def _check_input_map(pair, nd):
+    """A declared (M, rhs) pair of `delayed_input_map`: M as CSR (nv, nd)
+    with finite entries, rhs callable."""
+    if pair is None:
+        return None
+    try:
+        M, rhs = pair
+    except (TypeError, ValueError):
+        raise TypeError("delayed_input_map must be a pair (M, rhs): the "
+                        "sparse matrix through which the delayed values "
+                        "enter and the derivative rhs(t, x, u, M @ w)"
+                        ) from None
+    if not callable(rhs):
+        raise TypeError(f"delayed_input_map: rhs must be callable as "
+                        f"rhs(t, x, u, v); got {type(rhs).__name__}")
+    try:
+        M = sp.csr_matrix(M, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"delayed_input_map: M must be a numeric (nv, "
+                        f"nchannels) matrix: {exc}") from None
+    if M.ndim != 2 or M.shape[1] != nd:
+        raise ValueError(f"delayed_input_map: M has shape {M.shape}; the "
+                         f"system has {nd} channels, so it needs (nv, {nd})")
+    if not np.all(np.isfinite(M.data)):
+        raise ValueError("delayed_input_map: M has entries that are not "
+                         "finite")
+    return M, rhs

@@ -28,7 +28,8 @@ import control as ct
 
 from . import algebra as _algebra
 from .checks import _is_discrete, check_delays, set_labels
-from .declarations import (_check_shared, _check_state_blocks,
+from .declarations import (_check_input_map, _check_shared,
+                           _check_state_blocks,
                            _check_state_map)
 from .join import (CHANNEL_IN, CHANNEL_OUT, _channel_labels,
                    deferred_channels)
@@ -101,6 +102,17 @@ class DelaySystem(PythonControlHooks, ct.InputOutputSystem):
         `entry_map` too, it lets the time-invariant blocks that receive a
         kink t0 + tau_k within a step take sub-steps at it (see
         `wavecontrol.sim.kinks`; the others step over theirs).
+    delayed_input_map : (M, rhs), optional
+        Declares that the core's state derivative depends on the delayed
+        values w only through the sums ``v = M @ w`` (M a sparse (nv,
+        nchannels) matrix) and that ``rhs(t, x, u, v)`` computes it from
+        them, e.g. the coupling of a network.  Where M holds each channel
+        once, in channel order row after row, `simulate`'s explicit steps
+        then read the sums v of their stages straight from the delay lines
+        (`wavecontrol.sim.kernels.read_reduced`), without forming w, when
+        the channel entries and outputs come from the states
+        (``entry_map``, ``state_output_map``); the declaration is checked at
+        t0 (at w and at a perturbed w).
     linear_core : bool, optional
         Declares that a core which is not a `control.StateSpace` (e.g. a
         vectorised `control.nlsys`) is affine in its states and inputs:
@@ -151,7 +163,8 @@ class DelaySystem(PythonControlHooks, ct.InputOutputSystem):
     def __init__(self, core: Any, delays: Any, *,
                  name: str | None = None, shared_entries: Any = None,
                  entry_map: Any = None, state_output_map: Any = None,
-                 state_blocks: Any = None, linear_core: bool = False):
+                 state_blocks: Any = None, delayed_input_map: Any = None,
+                 linear_core: bool = False):
         core = _as_iosystem(core, "DelaySystem core")
         if isinstance(core, DelaySystem):
             raise TypeError("DelaySystem core must be delay-free; to add "
@@ -210,6 +223,7 @@ class DelaySystem(PythonControlHooks, ct.InputOutputSystem):
             state_output_map, ny, core.nstates, "state_output_map", "outputs")
         self._state_blocks = _check_state_blocks(
             state_blocks, nd, core.nstates, nu, self._entry_map)
+        self._input_map = _check_input_map(delayed_input_map, nd)
         if not isinstance(linear_core, (bool, np.bool_)):
             raise TypeError(f"linear_core must be True or False; got "
                             f"{linear_core!r}")
@@ -299,6 +313,12 @@ class DelaySystem(PythonControlHooks, ct.InputOutputSystem):
         """The declared (state_block, channel_block) pair (or triple, with
         the time-dependent blocks), or None."""
         return self._state_blocks
+
+    @property
+    def delayed_input_map(self):
+        """The declared pair (M as a scipy.sparse CSR matrix, rhs): the
+        derivative is ``rhs(t, x, u, M @ w)``; or None."""
+        return self._input_map
 
     @property
     def nchannels(self) -> int:

@@ -45,8 +45,8 @@ def _vectorised_core(net, mode_gains=None, mode_index=None):
     if mode_gains is not None:
         modes = ([cp.matrices(Kq) for Kq in mode_gains], mode_index)
     fl = _FunctionLeaders(net, lay)
-    updfcn, outfcn = _stage_functions(lay, ch, mats, modes, cp.leader_matrix(),
-                                      fl)
+    updfcn, outfcn, reduced = _stage_functions(lay, ch, mats, modes,
+                                               cp.leader_matrix(), fl)
     kw = {} if net.dt is None else {"dt": net.dt}
     # (counts of 0, then the names in one pass: python-control would
     # make up default names for every signal first)
@@ -55,7 +55,10 @@ def _vectorised_core(net, mode_gains=None, mode_index=None):
                     name=net.name, **kw)
     name_core_deferred(core, [], net.output_labels, net.state_labels,
                        ch.nch)
+    # (the delayed values enter through Kw alone, unless it switches)
     sys = DelaySystem(core, ch.delays_all, **_declarations(net, lay, ch),
+                      delayed_input_map=(mats[0], reduced) if modes is None
+                      and ch.nch and not net._discrete else None,
                       # linear nodes and no leader systems: the core is
                       # affine (constant or time-function leaders are
                       # inputs), so the linear analyses need no point
@@ -108,12 +111,12 @@ class _Channels:
     """The delay channels: one per component of each delayed link, then
     one per component of each delayed system-leader link.
 
-    The delayed links are taken in the order of their senders (stably:
-    link order among one sender's), not of the links: the channels that
-    read one sender's history are then neighbours, and a read of all
-    channels walks the history's storage (one row per sender) forward
-    instead of jumping across it (the 10^5-node lattice, whose history is
-    larger than the caches: about 10% less CPU time in its reads).
+    The delayed links are taken in the order of their receivers (stably:
+    link order among one receiver's), not of the links: the channels that
+    one node sums are then neighbours, so that `simulate`'s reads of the
+    sums Kw @ w of a step's stages (`DelaySystem`'s ``delayed_input_map``,
+    `kernels.read_reduced`) walk the channels' delays and cursors forward
+    (the history keeps one row per sender, in the senders' order).
     """
 
     def __init__(self, net, lay):
@@ -121,7 +124,7 @@ class _Channels:
         T = net.link_delays
         cdx = np.arange(m)
         self.dl_links = dl = np.flatnonzero(T > 0)
-        order = np.argsort(net.link_src[dl], kind="stable")
+        order = np.argsort(net.link_dst[dl], kind="stable")
         self.dl = dl = dl[order]
         # the channel number of each component of the delayed links taken
         # in link order (see `_Coupling.matrices`)
@@ -204,10 +207,11 @@ class _Coupling:
         zl = ch.zl
         extra_r, extra_c, extra_v = self.extra
         # Kw built with the delayed links in link order, then its columns
-        # renumbered to the channels' (sender) order without re-sorting
+        # renumbered to the channels' (receiver) order without re-sorting
         # them: each row keeps its entries, and so its sums, in link
         # order, and the products are those of a link-ordered Kw to the
-        # bit (the indices are then unsorted within a row, as CSR allows)
+        # bit (with scalar nodes the indices come sorted: a receiver's
+        # channels are consecutive, in link order)
         dll = ch.dl_links
         rows = (dst[dll][:, None] * m + a_i).reshape(-1)
         cols = (np.arange(dll.size)[:, None] * m + c_i).reshape(-1)
@@ -313,12 +317,16 @@ def _stage_functions(lay, ch, mats, modes, Kly, fl):
         return np.concatenate([h_(t, x[sl], np.empty(0))
                                for h_, sl in lout])
 
-    def coupling(t, x, w, yf, yl):
+    def coupling(t, x, w, yf, yl, v=None):
+        # (v: Kw @ w given, the reduced derivative's input)
         if mode_of is not None:
             Kw, Ky, Ky_diag, unit = mode_mats[mode_of(t)]
         else:
             Kw, Ky, Ky_diag, unit = mats
-        if nch:
+        if v is not None:
+            # (the same sums as Kw @ w followed by the terms in y)
+            uc = v + (Ky_diag * yf if Ky_diag is not None else Ky @ yf)
+        elif nch:
             # (a diagonal Ky: both products in one compiled pass, where
             # it applies)
             uc = None if Ky_diag is None else \
@@ -341,8 +349,15 @@ def _stage_functions(lay, ch, mats, modes, Kly, fl):
 
     def updfcn(t, x, u, params):
         yf = node_outputs(t, x)
-        yl = leader_outputs(t, x)
-        uc = coupling(t, x, u, yf, yl)
+        return derivative(t, x, coupling(t, x, u, yf, leader_outputs(t, x)))
+
+    def reduced(t, x, u, v):
+        """The derivative from v = Kw @ w (`delayed_input_map`)."""
+        yf = node_outputs(t, x)
+        return derivative(t, x, coupling(t, x, None, yf,
+                                         leader_outputs(t, x), v))
+
+    def derivative(t, x, uc):
         if single:
             if g0.kind == "ss" and fast_identity and nx1 == m:
                 A, B = g0.A, g0.B
@@ -376,7 +391,7 @@ def _stage_functions(lay, ch, mats, modes, Kly, fl):
             return np.concatenate([yf, yf[ch_src], yl[lch_src]])
         return np.concatenate([yf, yf[ch_src]])
 
-    return updfcn, outfcn
+    return updfcn, outfcn, reduced
 
 
 def _declarations(net, lay, ch):

@@ -125,6 +125,10 @@ typedef struct {
     const double *rdata;
     double *V;
     Py_ssize_t nv;
+    /* the channel at position j of the loop: kidx[j] (NULL: j itself;
+     * reduced(): M's indices), below nch */
+    const int32_t *kidx;
+    Py_ssize_t nch;
 } args;
 
 /* rows of an ordered read held in local arrays (more take the loop's
@@ -157,13 +161,14 @@ static ALWAYS_INLINE int plain(const args *A, int64_t p, int64_t q)
  * m a constant for the methods' usual row counts, so that the rows' times
  * stay in registers and the row loops unroll. */
 static ALWAYS_INLINE int
-read_ordered(const args *A, Py_ssize_t k, int64_t q, int64_t p,
-             const double *rt, const double *sh, const Py_ssize_t m)
+read_ordered(const args *A, Py_ssize_t k, Py_ssize_t slot, int64_t q,
+             int64_t p, const double *rt, const double *sh,
+             const Py_ssize_t m)
 {
     const double *tb = A->tb;
     const Py_ssize_t n = A->n, nrows = A->nrows, ldo = A->ldo;
     const double tk = A->tau[k];
-    double *o = A->out + (k - A->obase);
+    double *o = A->out + (slot - A->obase);
     double s = rt[0] - tk;
     double si = s + sh[0];
     while (p < n - 1 && tb[p + 1] <= si)
@@ -220,6 +225,8 @@ read_ordered(const args *A, Py_ssize_t k, int64_t q, int64_t p,
  * lattice, whose pieces are larger than the caches. */
 static ALWAYS_INLINE void prefetch_piece(const args *A, Py_ssize_t k)
 {
+    if (k < 0 || k >= A->nch)
+        return;
     const int64_t q = A->rows[k], p = A->cur[k];
     if (q < 0 || q >= A->nrows || p < 0 || p >= A->n)
         return;
@@ -254,9 +261,13 @@ static int loop(const args *A)
         rt[r] = A->rows_t[r];
         sh[r] = A->shifts[r];
     }
-    for (Py_ssize_t k = A->k0; k < A->k1; k++) {
-        if (k + PREFETCH < A->k1)
-            prefetch_piece(A, k + PREFETCH);
+    const int32_t *kidx = A->kidx;
+    for (Py_ssize_t j = A->k0; j < A->k1; j++) {
+        const Py_ssize_t k = kidx ? kidx[j] : j;
+        if (k < 0 || k >= A->nch)
+            return -1;
+        if (j + PREFETCH < A->k1)
+            prefetch_piece(A, kidx ? kidx[j + PREFETCH] : j + PREFETCH);
         const int64_t q = A->rows[k];
         const int64_t p0 = A->cur[k];
         if (q < 0 || q >= nrows || p0 < 0 || p0 >= n)
@@ -264,18 +275,19 @@ static int loop(const args *A)
         int64_t p = p0;
         if (local) {
             /* (the row counts of dopri5's stages and of one time) */
-            const int done = m == 5 ? read_ordered(A, k, q, p, rt, sh, 5)
-                           : m == 1 ? read_ordered(A, k, q, p, rt, sh, 1)
-                           : read_ordered(A, k, q, p, rt, sh, m);
+            const int done =
+                m == 5 ? read_ordered(A, k, j, q, p, rt, sh, 5)
+                : m == 1 ? read_ordered(A, k, j, q, p, rt, sh, 1)
+                : read_ordered(A, k, j, q, p, rt, sh, m);
             if (done)
                 continue;
-        } else if (ordered && read_ordered(A, k, q, p, A->rows_t,
+        } else if (ordered && read_ordered(A, k, j, q, p, A->rows_t,
                                            A->shifts, m)) {
             continue;
         }
         p = p0;
         const double tk = A->tau[k];
-        double *o = A->out + (k - A->obase);
+        double *o = A->out + (j - A->obase);
         /* general: rows in any order, sub-pieces */
         double a = 0.0, b = 0.0;
         const double *c = NULL;
@@ -345,17 +357,19 @@ static int loop(const args *A)
 
 /* The buffers and arguments shared by read() and reduced(): argv holds
  * (tb, n, coef, rows, tau, rows_t, shifts, X7, X8, cur, nxt, out, k0, k1,
- * sptr, sfirst, skey, sta, stb, scoef[, counter, chunk]); X7, X8 are S, SI
- * (or None, None) for read() and indptr, data (or None) for reduced(),
- * whose `out` is V (m, nv) and k0, k1 a range of its columns.  0, or -1
- * with the error set (B released). */
+ * sptr, sfirst, skey, sta, stb, scoef[, data][, counter, chunk]); X7, X8
+ * are S, SI (or None, None) for read() and indptr, indices for reduced(),
+ * whose `out` is V (m, nv), k0, k1 a range of its columns, and `data` M's
+ * values (or None).  0, or -1 with the error set (B released). */
 static int setup(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
                  int reduced)
 {
     const char *fn = B->fn;
-    if (nargs != 20 && nargs != 22) {
+    const Py_ssize_t base = reduced ? 21 : 20;
+    if (nargs != base && nargs != base + 2) {
         PyErr_Format(PyExc_TypeError,
-                     "%s: 20 or 22 arguments expected, got %zd", fn, nargs);
+                     "%s: %zd or %zd arguments expected, got %zd", fn, base,
+                     base + 2, nargs);
         return -1;
     }
     Py_ssize_t n, k0, k1;
@@ -363,7 +377,7 @@ static int setup(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
         as_index(argv[13], "k1", &k1))
         return -1;
     const int times = !reduced && argv[7] != Py_None;
-    const int unit = reduced && argv[8] == Py_None;
+    const int unit = reduced && argv[20] == Py_None;
     /* B->v: tb coef rows tau cur nxt out sptr sfirst skey sta stb scoef,
      * then rows_t shifts (or S SI), then indptr [data] of reduced() */
     if (take(B, argv[0], "tb", 'd', 1, 0) ||
@@ -384,7 +398,8 @@ static int setup(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
                : take(B, argv[5], "rows_t", 'd', 1, 0) ||
                  take(B, argv[6], "shifts", 'd', 1, 0)) ||
         (reduced && take(B, argv[7], "indptr", 'i', 1, 0)) ||
-        (reduced && !unit && take(B, argv[8], "data", 'd', 1, 0))) {
+        (reduced && take(B, argv[8], "indices", 'i', 1, 0)) ||
+        (reduced && !unit && take(B, argv[20], "data", 'd', 1, 0))) {
         release(B);
         return -1;
     }
@@ -418,18 +433,20 @@ static int setup(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
         bad = times ? "S and SI must be shaped like out"
                     : "rows_t and shifts must have one entry per row of out";
     else if (reduced && (B->v[15].shape[0] != ncols + 1 ||
-                         (!unit && B->v[16].shape[0] != nch)))
-        bad = "indptr must have V's columns + 1 entries and data one per "
-              "channel";
+                         (!unit && B->v[17].shape[0] !=
+                                       B->v[16].shape[0])))
+        bad = "indptr must have V's columns + 1 entries and data as many "
+              "as indices";
     else if (reduced && m > MAX_ORDERED)
         bad = "V has more rows than a reduced read takes (8)";
     if (!bad && reduced) {
         /* channel k of V's column v: indptr[v] <= k < indptr[v + 1] */
         const int32_t *ptr = B->v[15].buf;
+        const Py_ssize_t nnz = B->v[16].shape[0];
         for (Py_ssize_t v = 0; v < ncols && !bad; v++)
-            if (ptr[v] < 0 || ptr[v + 1] < ptr[v] || ptr[v + 1] > nch)
+            if (ptr[v] < 0 || ptr[v + 1] < ptr[v] || ptr[v + 1] > nnz)
                 bad = "indptr must increase from >= 0 to at most the "
-                      "channels";
+                      "number of indices";
     }
     if (bad) {
         PyErr_Format(PyExc_ValueError, "%s: %s", fn, bad);
@@ -459,11 +476,13 @@ static int setup(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
     }
     if (reduced) {
         A->rptr = B->v[15].buf;
-        A->rdata = unit ? NULL : B->v[16].buf;
+        A->kidx = B->v[16].buf;
+        A->rdata = unit ? NULL : B->v[17].buf;
         A->V = out->buf;
         A->nv = ncols;
     }
     A->n = n;
+    A->nch = nch;
     A->m = m;
     A->nrows = coef->shape[1];
     A->ldo = nch;
@@ -478,76 +497,120 @@ static int setup(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
  * buffer of MAX_ORDERED x RBUF doubles) */
 #define RBUF 512
 
+/* The sums of V's columns u0 <= u < u1, whose channels c <= k < c + w
+ * were read into buf (rows of w): each from `from` (0, or the part of the
+ * column summed in an earlier batch), in channel order.  Inlined with m a
+ * constant for dopri5's five rows. */
+static ALWAYS_INLINE void
+sum_columns(const args *A, const double *buf, int64_t c, Py_ssize_t w,
+            Py_ssize_t u0, Py_ssize_t u1, const double *from, double *to,
+            const Py_ssize_t m)
+{
+    const int32_t *ptr = A->rptr;
+    const double *data = A->rdata;
+    const Py_ssize_t nv = A->nv;
+    for (Py_ssize_t u = u0; u < u1; u++) {
+        const int64_t lo = (ptr[u] > c ? ptr[u] : c) - c;
+        const int64_t hi = (ptr[u + 1] < c + w ? ptr[u + 1] : c + w) - c;
+        /* the rows' sums side by side (independent chains, in registers
+         * for a constant m), each over the channels in order */
+        double s[MAX_ORDERED];
+        for (Py_ssize_t r = 0; r < m; r++)
+            s[r] = from ? from[r] : 0.0;
+        if (data)
+            for (int64_t j = lo; j < hi; j++) {
+                const double a = data[c + j];
+                for (Py_ssize_t r = 0; r < m; r++)
+                    s[r] += a * buf[r * w + j];
+            }
+        else
+            for (int64_t j = lo; j < hi; j++)
+                for (Py_ssize_t r = 0; r < m; r++)
+                    s[r] += buf[r * w + j];
+        for (Py_ssize_t r = 0; r < m; r++) {
+            if (to)
+                to[r] = s[r];
+            else
+                A->V[r * nv + u] = s[r];
+        }
+    }
+}
+
+/* one batch: the channels c <= k < c + w read into buf, then the sums of
+ * the columns u0 <= u < u1 (from / to: a column continued across
+ * batches, see sum_columns); 0 or -1 */
+static int reduced_batch(args *A, double *buf, int64_t c, Py_ssize_t w,
+                         Py_ssize_t u0, Py_ssize_t u1, const double *from,
+                         double *to)
+{
+    A->k0 = c;
+    A->k1 = c + w;
+    A->obase = c;
+    A->ldo = w;
+    A->out = buf;
+    if (w > 0 && loop(A) < 0)
+        return -1;
+    if (A->m == 5)
+        sum_columns(A, buf, c, w, u0, u1, from, to, 5);
+    else
+        sum_columns(A, buf, c, w, u0, u1, from, to, A->m);
+    return 0;
+}
+
 /* V[:, v] for the columns k0 <= v < k1 of a reduced read: the channels'
- * values read in batches into a local buffer, then each column's sum over
- * its channels, from 0 and in channel order (a CSR product's order, so
- * that V equals M @ W to the bit, W the plain read). */
+ * values read in batches of whole columns into a local buffer, then each
+ * column's sum over its channels, from 0 and in channel order (a CSR
+ * product's order, so that V equals M @ W to the bit, W the plain read);
+ * a column of more than RBUF channels in several batches. */
 static int reduced_loop(const args *A0)
 {
     args A = *A0;
     double buf[MAX_ORDERED * RBUF];
-    double acc[MAX_ORDERED];
+    double part[MAX_ORDERED];
     const int32_t *ptr = A0->rptr;
-    const double *data = A0->rdata;
-    const Py_ssize_t m = A0->m, nv = A0->nv, v1 = A0->k1;
     Py_ssize_t u = A0->k0;
-    int64_t c = ptr[u];
-    const int64_t cend = ptr[v1];
-    for (Py_ssize_t r = 0; r < m; r++)
-        acc[r] = 0.0;
-    A.out = buf;
-    A.obase = 0;
-    while (c < cend) {
-        const int64_t ce = cend - c > RBUF ? c + RBUF : cend;
-        const Py_ssize_t w = ce - c;
-        A.k0 = c;
-        A.k1 = ce;
-        A.obase = c;
-        A.ldo = w;
-        if (loop(&A) < 0)
+    const Py_ssize_t v1 = A0->k1;
+    while (u < v1) {
+        const int64_t c = ptr[u];
+        if (ptr[u + 1] - c > RBUF) {
+            /* one long column, RBUF channels at a time */
+            int64_t k = c;
+            const double *from = NULL;
+            for (; ptr[u + 1] - k > RBUF; k += RBUF) {
+                if (reduced_batch(&A, buf, k, RBUF, u, u + 1, from, part))
+                    return -1;
+                from = part;
+            }
+            if (reduced_batch(&A, buf, k, ptr[u + 1] - k, u, u + 1, from,
+                              NULL))
+                return -1;
+            u++;
+            continue;
+        }
+        Py_ssize_t ue = u + 1;
+        while (ue < v1 && ptr[ue + 1] - c <= RBUF)
+            ue++;
+        if (reduced_batch(&A, buf, c, ptr[ue] - c, u, ue, NULL, NULL))
             return -1;
-        for (int64_t j = c; j < ce; j++) {
-            while (j >= ptr[u + 1]) {           /* column u complete */
-                for (Py_ssize_t r = 0; r < m; r++) {
-                    A0->V[r * nv + u] = acc[r];
-                    acc[r] = 0.0;
-                }
-                u++;
-            }
-            const double *b = buf + (j - c);
-            if (data) {
-                const double a = data[j];
-                for (Py_ssize_t r = 0; r < m; r++)
-                    acc[r] += a * b[r * w];
-            } else {
-                for (Py_ssize_t r = 0; r < m; r++)
-                    acc[r] += b[r * w];
-            }
-        }
-        c = ce;
+        u = ue;
     }
-    for (; u < v1; u++)
-        for (Py_ssize_t r = 0; r < m; r++) {
-            A0->V[r * nv + u] = acc[r];
-            acc[r] = 0.0;
-        }
     return 0;
 }
 
-/* body(A) over A's range k0 <= k < k1, or (22 arguments: a shared counter
- * and a chunk) over the chunks of it this caller takes from the counter,
+/* body(A) over A's range k0 <= k < k1, or (22 arguments of read(), 23 of
+ * reduced(): a shared counter and a chunk) over the chunks of it this caller takes from the counter,
  * without the GIL; 0, or -1 with the error set.  B released. */
 static int run(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
                int (*body)(const args *))
 {
     const char *fn = B->fn;
     int rc = 0;
-    if (nargs == 22) {
+    if (nargs == 22 || nargs == 23) {
         /* k0 <= k < k1 shared with other callers in chunks: each takes
          * the next chunk from the counter until none is left */
         Py_ssize_t chunk;
-        if (as_index(argv[21], "chunk", &chunk) ||
-            take(B, argv[20], "counter", 'q', 1, 1)) {
+        if (as_index(argv[nargs - 1], "chunk", &chunk) ||
+            take(B, argv[nargs - 2], "counter", 'q', 1, 1)) {
             release(B);
             return -1;
         }
@@ -606,11 +669,12 @@ static PyObject *reads_read(PyObject *self, PyObject *const *argv,
     Py_RETURN_NONE;
 }
 
-/* reduced(tb, n, coef, rows, tau, rows_t, shifts, indptr, data, cur, nxt,
- * V, v0, v1, sptr, sfirst, skey, sta, stb, scoef[, counter, chunk]):
- * V[r, v] = sum over indptr[v] <= k < indptr[v + 1] of data[k] times
- * channel k's value at row r (data None: 1), for v0 <= v < v1, the values
- * read as read() does (rows_t, shifts; nxt receives the cursors). */
+/* reduced(tb, n, coef, rows, tau, rows_t, shifts, indptr, indices, cur,
+ * nxt, V, v0, v1, sptr, sfirst, skey, sta, stb, scoef, data[, counter,
+ * chunk]): V[r, v] = sum over indptr[v] <= j < indptr[v + 1] of data[j]
+ * times channel indices[j]'s value at row r (data None: 1), for
+ * v0 <= v < v1, the values read as read() does (rows_t, shifts; nxt
+ * receives the cursors of the channels read). */
 static PyObject *reads_reduced(PyObject *self, PyObject *const *argv,
                                Py_ssize_t nargs)
 {

@@ -123,7 +123,10 @@ class StepReads:
             self._read = hist.stage_reader(tau) or (
                 lambda rows_t, shifts, start, nxt: hist.read_rows(
                     rows_t, shifts, tau, start, nxt))
+        # the stage reads of the sums M @ w (`set_reduced`)
+        self._reduced_read = None
         self._shift_nodes = self._shift_base = None
+        self._reduced = False
         self.t = self.h = self.t_new = 0.0
         self.inside = False
         self.tentative = False
@@ -142,6 +145,15 @@ class StepReads:
         self.zident = self.zidx is not None and Cz.shape[1] == \
             self.zidx.size and np.array_equal(self.zidx,
                                               np.arange(self.zidx.size))
+
+    def set_reduced(self, M) -> bool:
+        """Read the stages as the sums ``M @ w`` where asked
+        (``stages(c, reduced=True)``), in one compiled pass: whether that
+        can be done (compiled stage reads of constant delays, M
+        channel-ordered; see `ChannelHistory.reduced_reader`)."""
+        self._reduced_read = self.hist.reduced_reader(self.tau, M) \
+            if self._direct and not self.neutral else None
+        return self._reduced_read is not None
 
     # -- cursors --------------------------------------------------------
     def cursor_now(self):
@@ -240,11 +252,21 @@ class StepReads:
         """Back to the predicted piece (a new iteration of the same step)."""
         self._install_predictor()
 
-    def stages(self, c):
+    def stages(self, c, reduced=False):
         """Delayed values at t + c h for a method's nodes c (the last one
-        1); for neutral systems the check nodes' are read along."""
+        1); for neutral systems the check nodes' are read along.
+        `reduced` (after `set_reduced`): the sums M @ w instead, rows
+        (c.size, nv)."""
         t, h = self.t, self.h
-        if self.neutral:
+        self._reduced = reduced
+        if reduced:
+            self._nodes = c
+            if c is not self._shift_nodes:
+                self._shift_nodes, self._shift_base = c, (0.5 - c) * 1e-9
+            W = self._reduced_read(t + c * h,
+                                   self._shift_base * max(h, 1e-300),
+                                   self.cursor_now(), self.cur_next)
+        elif self.neutral:
             cc = np.concatenate([c, CHECK_NODES])
             W = self.lookup(t + cc * h, cc, h, rows_sorted=False,
                             nxt=self.cur_next)
@@ -269,7 +291,7 @@ class StepReads:
         """Read the stages again (after `piece` installed the current
         iterate) and return (new reads, their change in units of the
         tolerance)."""
-        Wn = self.stages(self._nodes)
+        Wn = self.stages(self._nodes, self._reduced)
         scale = self._atol + self._rtol * np.abs(Wn)
         return Wn, self.norm((Wn - W) / scale)
 

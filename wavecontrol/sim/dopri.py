@@ -82,7 +82,12 @@ class DormandPrince54(Method):
         te = np.nextafter(t_new, -np.inf) if left else t_new
         K, stages, B, K6, P = (self.K, self._stages, self.B, self._K6,
                                self.P)
-        W = reads.stages(self.nodes)
+        # (the sums of a delayed_input_map read straight from the lines,
+        # unless the step reads inside itself)
+        red = None if reads.inside else p.reduced
+        if red is not None:
+            rhs_out = red
+        W = reads.stages(self.nodes, reduced=red is not None)
         # h as a 0-d array: the same products, a cheaper operand than a
         # Python float for numpy
         hh = np.array(h, dtype=float)
@@ -132,7 +137,8 @@ class DormandPrince54(Method):
                                                          np.abs(x_new))
             ev = hh * self.E.dot(K) / scale
         return StepAttempt(x_new, k7, yz_new, Qh, ev, nfev,
-                           iteration=change, piece=piece, K=K, W=W)
+                           iteration=change, piece=piece, K=K, W=W,
+                           reduced=red is not None)
 
     @staticmethod
     def _failed(x_new, nfev, why):

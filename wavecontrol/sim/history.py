@@ -54,6 +54,11 @@ class ChannelHistory:
         ``shared[k] = j``: channel k carries channel j's signal (see
         `DelaySystem`'s ``shared_entries``); one row is stored per distinct
         signal, and every read and write still uses channel numbers.
+    row_key : array_like, optional
+        With `shared` (and fewer rows than channels): a key per channel;
+        the rows are stored in the order of their representatives' keys
+        (default: of the representatives), e.g. the states the entries
+        are, so that the rows are the states' order.
 
     Notes
     -----
@@ -64,7 +69,7 @@ class ChannelHistory:
     """
 
     def __init__(self, nchannels: int, degree: int, capacity: int = 64,
-                 keep: float = np.inf, shared=None):
+                 keep: float = np.inf, shared=None, row_key=None):
         self.nchannels = int(nchannels)
         self.degree = int(degree)
         self.keep = float(keep)
@@ -74,9 +79,18 @@ class ChannelHistory:
             self._chan = np.arange(self.nchannels)     # row of each channel
         else:
             shared = np.asarray(shared, dtype=np.int64)
-            self.representatives, self._chan = np.unique(
-                shared, return_inverse=True)
-            self._chan = self._chan.astype(np.int64).reshape(-1)
+            reps, chan = np.unique(shared, return_inverse=True)
+            chan = chan.astype(np.int64).reshape(-1)
+            if row_key is not None and 0 < reps.size < self.nchannels:
+                # rows in the order of their representatives' keys (only
+                # where there are fewer rows than channels: `append` tells
+                # coefficients of the rows from the channels' by their
+                # number)
+                order = np.argsort(np.asarray(row_key)[reps], kind="stable")
+                rank = np.empty_like(order)
+                rank[order] = np.arange(order.size)
+                reps, chan = reps[order], rank[chan]
+            self.representatives, self._chan = reps, chan
         self.nrows = int(self._chan.max()) + 1 if self.nchannels else 0
         self._tb = np.empty(cap + 1)
         self._coef = np.empty((cap, self.nrows, self.degree + 1))
@@ -345,10 +359,10 @@ class ChannelHistory:
     def reduced_reader(self, tau: np.ndarray, M):
         """``read(rows_t, shifts, start, nxt) -> V``: the rows
         ``V[r] = M @ read_rows(...)[r]`` in one compiled pass that forms no
-        channel values (`kernels.read_reduced`; M channel-ordered, see
-        `kernels.channel_ordered`); None when the reads are not compiled
-        or M is not in that form."""
-        if not (self.compiled and kernels.channel_ordered(M,
+        channel values (`kernels.read_reduced`; M holds each channel once,
+        see `kernels.reads_each_once`); None when the reads are not
+        compiled or M is not in that form."""
+        if not (self.compiled and kernels.reads_each_once(M,
                                                           self.nchannels)):
             return None
         chan, nv = self._chan, M.shape[0]

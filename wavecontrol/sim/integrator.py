@@ -46,7 +46,7 @@ from .dopri import DormandPrince54
 from .history import ChannelHistory, first_mismatch
 from .jumps import JumpFinder
 from .jacobian import CoreJacobian
-from .kinks import KinkSplitter, check_blocks
+from .kinks import KinkSplitter, ReducedValues, check_blocks
 from .method import METHOD_NAMES, StepProblem
 from .radau import RadauIIA5
 from .sampler import OutputSampler
@@ -96,7 +96,7 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
               neutral=True, track_jumps=False, error_norm="max",
               timing=None,
               entry_map=None, state_output_map=None, state_blocks=None,
-              method="auto", jacobian=None, linear_jacobian=None,
+              delayed_input_map=None, method="auto", jacobian=None, linear_jacobian=None,
               progress=False, monitor=None, input_jumps=(),
               find_jumps=False, jump_arrivals=None):
     """Integrate the LFT from timepts[0] to timepts[-1].
@@ -147,6 +147,12 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
         t0 + tau_k inside a step take sub-steps there (`kinks`), with
         steps within the smallest delay until the last kink; the implicit
         method's Jacobian is block diagonal.
+    delayed_input_map : (M, rhs), optional
+        The derivative is ``rhs(t, x, u, M @ w)`` (declared by the system,
+        checked at t0 at w and at a perturbed w): with the entries and
+        outputs from the states and M channel-ordered, the explicit steps
+        read the sums M @ w of their stages in one pass
+        (`StepReads.set_reduced`).
     method : {'auto', 'dopri5', 'radau5'}
         The integration method (see `METHODS`); 'auto' starts explicit and
         goes on with radau5 when the explicit stiffness test fires; an
@@ -179,7 +185,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
                     neutral=neutral, track_jumps=track_jumps,
                     error_norm=error_norm, timing=timing,
                     entry_map=entry_map, state_output_map=state_output_map,
-                    state_blocks=state_blocks, method=method,
+                    state_blocks=state_blocks,
+                    delayed_input_map=delayed_input_map, method=method,
                     jacobian=jacobian, linear_jacobian=linear_jacobian,
                     jumps=(input_jumps, find_jumps, jump_arrivals))
     success, message, nsteps = _run(parts, max_steps, max_abs, progress,
@@ -214,7 +221,8 @@ def _set_up(rhs_out, out, nx, ny, delays, hist, u_of_t, x0, timepts, *,
             rtol, atol, max_step, fixed_step, breakpoints, max_steps,
             first_step, neutral, track_jumps, error_norm, timing, entry_map,
             state_output_map, state_blocks, method, jacobian,
-            linear_jacobian, jumps=((), False, None)) -> _Parts:
+            linear_jacobian, delayed_input_map=None,
+            jumps=((), False, None)) -> _Parts:
     """The parts of the integration (`integrate`'s arguments; `jumps`:
     its input_jumps, find_jumps and jump_arrivals), with the first stage
     evaluated and the system's declarations checked at t0."""
@@ -248,9 +256,12 @@ def _set_up(rhs_out, out, nx, ny, delays, hist, u_of_t, x0, timepts, *,
     need_out = not (Cz is not None and (ny == 0
                                         or state_output_map is not None))
     reads.set_entry_map(Cz)
+    reduced = _reduced_inputs(delayed_input_map, reads, rhs_out, u_of_t,
+                              t0, t0_right, x, w, k1, need_out,
+                              state_blocks)
     kinks, kinks_until, nfev = _kink_steps(
         state_blocks, Cz, entry_map, timing, hist, reads, rhs_out, u_of_t,
-        t0, x, w, z_t, atol, rtol)
+        t0, x, w, z_t, atol, rtol, reduced)
     kink_sources = () if timing is None else timing.kink_sources
     problem = LoopProblem(rhs_out, out, u_of_t, nx, ny, tau, t0, t_end,
                           atol, rtol, norm, fixed, need_out,
@@ -258,7 +269,7 @@ def _set_up(rhs_out, out, nx, ny, delays, hist, u_of_t, x0, timepts, *,
 
     # -- the method, the step control, the breakpoints --
     method_, jac = _make_method(method, problem, jacobian, linear_jacobian,
-                                state_blocks, x, w)
+                                state_blocks, x, w, reduced)
     controller = StepController(
         initial_step(x, k1, t0, t_end, rtol=rtol, atol=atol,
                      fixed_step=fixed_step, first_step=first_step), t0,
@@ -396,11 +407,45 @@ def _declared_maps(hist, x, yz, ny, nd, neutral, entry_map,
     return Cz
 
 
+def _reduced_inputs(declared, reads, rhs_out, u_of_t, t0, t0_right, x, w,
+                    k1, need_out, state_blocks):
+    """A `delayed_input_map` checked at t0 (at w and at a perturbed w;
+    ValueError if the core's derivative differs) and, where the stage
+    reads can be its sums (`StepReads.set_reduced`; outputs not needed at
+    the step ends, each row of M read by one block's kink sub-steps), the
+    methods' rhs of the sums (t, x, u, v, want_out) -> (xdot, None) and
+    the kink sub-steps' (`kinks.ReducedValues`); else None."""
+    if declared is None or not reads.nd:
+        return None
+    M, rhs = declared
+    u0 = u_of_t(t0_right)
+    rng = np.random.default_rng(0)
+    w2 = w + 1e-3 * (1.0 + np.abs(w)) * rng.standard_normal(w.size)
+    for wi, fi in ((w, k1), (w2, rhs_out(t0, x, u0, w2, False)[0])):
+        got = np.asarray(rhs(t0, x, u0, M @ wi), dtype=float).reshape(-1)
+        k = first_mismatch(fi, got) if got.shape == fi.shape else 0
+        if k is not None:
+            raise ValueError(
+                f"delayed_input_map declares the derivative rhs(t, x, u, "
+                f"M @ w), but at t0 state {k}'s derivative is {fi[k]:.6g} "
+                f"and rhs gives "
+                f"{got[k] if got.shape == fi.shape else got.shape}: the "
+                f"core must depend on w only through M @ w")
+    if need_out or (state_blocks is not None and not ReducedValues.fits(
+            M, state_blocks[1])) or not reads.set_reduced(M):
+        return None
+
+    def stage_rhs(t, x_, u, v, want_out=False):
+        return rhs(t, x_, u, v), None
+    return stage_rhs, ReducedValues(M, lambda t, x_, v: rhs(
+        t, x_, u_of_t(t), v))
+
+
 def _kink_steps(state_blocks, Cz, entry_map, timing, hist, reads, rhs_out,
-                u_of_t, t0, x, w, z_t, atol, rtol):
+                u_of_t, t0, x, w, z_t, atol, rtol, reduced=None):
     """The blocks' declaration checked at t0 and, with an entry map, the
     kink sub-steps: (KinkSteps or None, the time of the last kink, the
-    evaluations made)."""
+    evaluations made); `reduced`: `_reduced_inputs`' pair."""
     if state_blocks is None:
         return None, -np.inf, 0
     tau = reads.tau
@@ -438,11 +483,12 @@ def _kink_steps(state_blocks, Cz, entry_map, timing, hist, reads, rhs_out,
                             pair_arrival=None if timing is None else
                             timing.pair_arrival)
     kinks_until = float(splitter.kt[-1]) if splitter.kt.size else -np.inf
-    return KinkSteps(splitter, core_rhs, read_sub), kinks_until, 7
+    return KinkSteps(splitter, core_rhs, read_sub, None if reduced is None
+                     else reduced[1]), kinks_until, 7
 
 
 def _make_method(method, problem, jacobian, linear_jacobian, state_blocks,
-                 x, w):
+                 x, w, reduced=None):
     """The first method of the run (dopri5 for 'auto') and the implicit
     method's Jacobian (a user's checked for its shape at t0)."""
     if method not in METHOD_NAMES:
@@ -457,7 +503,8 @@ def _make_method(method, problem, jacobian, linear_jacobian, state_blocks,
                        blocks=None if state_blocks is None else
                        np.asarray(state_blocks[0]))
     sp = StepProblem(rhs_out, p.u_of_t, p.nx, p.need_out, p.rtol, p.atol,
-                     p.norm, p.fixed, jac)
+                     p.norm, p.fixed, jac,
+                     None if reduced is None else reduced[0])
     if jacobian is not None:
         jac(p.t0, x, p.u_of_t(p.t0), w)  # its shape checked before the run
     name = "dopri5" if method == "auto" else method

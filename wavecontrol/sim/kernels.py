@@ -33,7 +33,7 @@ __all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "WARN_CHANNELS",
            "compiled_read",
            "CompiledReadsMissing", "available", "warn_if_missing",
            "read_rows", "read_reduced", "advance", "coupling",
-           "unit_values", "channel_ordered"]
+           "unit_values", "reads_each_once"]
 
 #: channels from which `ChannelHistory` uses the compiled reads (every
 #: history; the tests raise it to reach the numpy reads)
@@ -179,36 +179,38 @@ def read_reduced(tb, n, coef, rows, tau, rows_t, shifts, cur, M, V, sub,
                  nxt, unit=False):
     """``V[r] = M @ W[r]`` for the delayed values W (m, nchannels) that
     `read_rows` would give, without forming W: M a CSR matrix (nv,
-    nchannels) whose stored entries are the channels in order (see
-    `channel_ordered`), V (m, nv) written; each sum from 0 in channel
+    nchannels) that holds each channel once (see `reads_each_once`), V
+    (m, nv) written; each sum from 0 over the row's entries in stored
     order, as scipy's product, so V equals ``(M @ W.T).T`` to the bit.
     `nxt` receives the cursors as in `read_rows`; `unit`: every value of
-    M is 1 (not read).  Columns of V shared between threads for many
+    M is 1 (not read).  Rows of M shared between threads for many
     channels."""
     fn = _state["reduced"]
     nv = V.shape[1]
-    data = None if unit else M.data
+    args = (tb, n, coef, rows, tau, rows_t, shifts, M.indptr, M.indices,
+            cur, nxt, V, 0, nv, *sub, None if unit else M.data)
     nt = _nthreads() if rows.size >= MIN_CHANNELS_THREADED else 1
     if nt == 1:
-        fn(tb, n, coef, rows, tau, rows_t, shifts, M.indptr, data, cur, nxt,
-           V, 0, nv, *sub)
+        fn(*args)
         return
     counter = np.zeros(1, dtype=np.int64)
-    chunk = max(64, nv // (8 * nt))
-    _in_threads(fn, (tb, n, coef, rows, tau, rows_t, shifts, M.indptr, data,
-                     cur, nxt, V, 0, nv, *sub, counter, chunk), nt)
+    _in_threads(fn, args + (counter, max(64, nv // (8 * nt))), nt)
 
 
-def channel_ordered(M, nchannels) -> bool:
+def reads_each_once(M, nchannels) -> bool:
     """Whether the sparse matrix M (rows, nchannels) stores each channel
-    once, in channel order row after row (CSR indices 0, 1, ..., int32,
-    float64 values): the form `read_reduced` takes."""
+    exactly once (CSR with int32 indices and float64 values): the form
+    `read_reduced` takes (every channel read, and its cursor moved, once)."""
     _load()
-    return (_state["reduced"] is not None and M.format == "csr"
+    if not (_state["reduced"] is not None and M.format == "csr"
             and M.shape[1] == nchannels and M.nnz == nchannels
             and M.indptr.dtype == np.int32 and M.indices.dtype == np.int32
-            and M.data.dtype == np.float64
-            and bool(np.array_equal(M.indices, np.arange(nchannels))))
+            and M.data.dtype == np.float64):
+        return False
+    idx = M.indices
+    return bool(idx.size == 0 or (idx.min() >= 0 and idx.max() < nchannels
+                                  and np.all(np.bincount(
+                                      idx, minlength=nchannels) == 1)))
 
 
 def _in_threads(fn, args, nt):

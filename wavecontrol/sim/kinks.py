@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["KinkSplitter", "check_blocks"]
+__all__ = ["KinkSplitter", "ReducedValues", "check_blocks"]
 
 
 def _members(ptr, idx, groups):
@@ -63,6 +63,67 @@ def _rhs_with(rhs, t, x, w, chans, values, states):
         return rhs(t, x, w)[states]
     finally:
         w[chans] = saved
+
+
+class ReducedValues:
+    """`_rhs_with` for stage reads that are the sums v = M @ w of a
+    `delayed_input_map` (M holding each channel once): the rows of v fed
+    by the channels `chans` are recomputed from their sub-step values,
+    over each row's entries in stored order as the read's own sums, for
+    the call of ``rhs(t, x, v)`` (the core's derivative of the sums), and
+    restored after it.  Every channel of such a row must be among `chans`
+    (the channels received by the re-integrated blocks): `fits` checks
+    that each row's channels are received by one block."""
+
+    def __init__(self, M, rhs):
+        self.M, self.rhs = M, rhs
+        self.row_of = np.empty(M.shape[1], dtype=np.int64)
+        self.row_of[M.indices] = np.repeat(np.arange(M.shape[0]),
+                                           np.diff(M.indptr))
+        self._key = None
+
+    @staticmethod
+    def fits(M, channel_block) -> bool:
+        """Whether each row of M reads the channels of one block."""
+        cb = np.asarray(channel_block, dtype=np.int64)
+        if not M.nnz:
+            return True
+        row_of = np.repeat(np.arange(M.shape[0]), np.diff(M.indptr))
+        lo = np.full(M.shape[0], np.iinfo(np.int64).max)
+        hi = np.full(M.shape[0], -1)
+        np.minimum.at(lo, row_of, cb[M.indices])
+        np.maximum.at(hi, row_of, cb[M.indices])
+        return bool(np.all((hi < 0) | (lo == hi)))
+
+    def _rows(self, chans):
+        """(rows fed by chans, their sums' matrix over chans' values)."""
+        if self._key is not chans:
+            import scipy.sparse as sp
+            M = self.M
+            rows = np.unique(self.row_of[chans])
+            counts = M.indptr[rows + 1] - M.indptr[rows]
+            ks = np.repeat(M.indptr[rows] - np.cumsum(counts) + counts,
+                           counts) + np.arange(counts.sum())
+            pos = np.full(M.shape[1], -1, dtype=np.int64)
+            pos[chans] = np.arange(chans.size)
+            cols = pos[M.indices[ks]]
+            if np.any(cols < 0):        # (`fits` was checked: defensive)
+                raise RuntimeError("a row of the delayed_input_map reads "
+                                   "channels of blocks not re-integrated")
+            ptr = np.concatenate([[0], np.cumsum(counts)])
+            sub = sp.csr_matrix((M.data[ks], cols, ptr),
+                                shape=(rows.size, chans.size))
+            self._key, self._val = chans, (rows, sub)
+        return self._val
+
+    def __call__(self, t, x, v, chans, values, states):
+        rows, sub = self._rows(chans)
+        saved = v[rows]
+        v[rows] = sub @ values
+        try:
+            return self.rhs(t, x, v)[states]
+        finally:
+            v[rows] = saved
 
 
 @dataclass
@@ -189,15 +250,23 @@ class KinkSplitter:
         self.nx = sb.size
 
     def split(self, t: float, t_new: float, x, K, Wst, rhs, read, *,
-              A, B, C, E, P, atol, rtol) -> SplitStep | None:
+              A, B, C, E, P, atol, rtol, with_values=None
+              ) -> SplitStep | None:
         """Re-integrate the blocks with a kink strictly inside (t, t_new).
 
         `K` are the step's stages (all states), `Wst` its stage reads
         (rows c = C[1:]); ``rhs(ti, x, w)`` the core derivative and
         ``read(times, shift, chans)`` the delayed values of the channels
         `chans` at times (m, len(chans)), the index times moved by
-        `shift` (same shape).  None when no kink falls in.
+        `shift` (same shape).  `with_values(ti, x, w, chans, values,
+        states)`: the derivative of `states` with the channels' values
+        put in place (default `_rhs_with` of `rhs`; `ReducedValues` for
+        stage reads that are sums of a delayed_input_map).  None when no
+        kink falls in.
         """
+        if with_values is None:
+            def with_values(ti, xi, w, chans, values, states):
+                return _rhs_with(rhs, ti, xi, w, chans, values, states)
         h = t_new - t
         margin = 1e-9 * h
         i0 = int(np.searchsorted(self.kt, t + margin, side="right"))
@@ -254,8 +323,8 @@ class KinkSplitter:
                 # derivative from the values on its right
                 w0 = read(ta_c[None, :], 0.5e-9 * L_c[None, :], chans)[0]
                 xf[states] = xs
-                kS[pS] = _rhs_with(rhs, t, xf, Ws[0], chans, w0,
-                                   states)            # (time-invariant)
+                kS[pS] = with_values(t, xf, Ws[0], chans, w0,
+                                     states)          # (time-invariant)
                 nfev += 1
             Kr[0] = kS[pS]
             # the other states and channels keep the step's values (their
@@ -265,8 +334,8 @@ class KinkSplitter:
                     xs + L * (B @ Kr[:6])
                 xf[states] = xi
                 row = min(i, 5) - 1
-                Kr[i] = _rhs_with(rhs, t + C[min(i, 5)] * h, xf, Ws[row],
-                                  chans, Wr[row], states)
+                Kr[i] = with_values(t + C[min(i, 5)] * h, xf, Ws[row],
+                                    chans, Wr[row], states)
             nfev += 6
             x_end = xi
             scale = atol + rtol * np.maximum(np.abs(xs), np.abs(x_end))

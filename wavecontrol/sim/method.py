@@ -62,6 +62,10 @@ class StepProblem:
     norm: Callable[[np.ndarray], float]     # scaled vector -> float
     fixed: bool                 # fixed-step mode (no error control)
     jacobian: CoreJacobian | None = None    # (implicit methods)
+    # (t, x, u, v, want_out) -> (xdot, None) from the sums v = M @ w of a
+    # `delayed_input_map`, read by `StepReads.stages(c, reduced=True)`
+    # (explicit steps that do not read inside themselves), or None
+    reduced: Callable[..., tuple[np.ndarray, None]] | None = None
 
 
 @dataclass(slots=True)
@@ -77,6 +81,7 @@ class StepAttempt:
     piece: tuple | None = None  # (zcoef, zerr) built by the iteration
     K: np.ndarray | None = None         # stages (explicit methods)
     W: np.ndarray | None = None         # the stage reads used
+    reduced: bool = False       # W holds the sums M @ w (`StepProblem`)
     failed: str | None = None   # why the step could not be made
 
 

@@ -423,7 +423,9 @@ def simulate(sys: Any, timepts: ArrayLike | None = None, inputs: Any = 0,
                         timing=timing,
                         error_norm=error_norm, entry_map=sys.entry_map,
                         state_output_map=sys.state_output_map,
-                        state_blocks=sys.state_blocks, method=method,
+                        state_blocks=sys.state_blocks,
+                        delayed_input_map=sys.delayed_input_map,
+                        method=method,
                         jacobian=jacobian, linear_jacobian=(
                             _linear_jacobian(sys, jacobian)),
                         progress=bool(progress), monitor=monitor,
@@ -528,6 +530,20 @@ def _run_discrete(sys, rhs_out, tau, z_pre, U, x0, T, max_abs):
     return X, Y, success, message, T[:X.shape[1]]
 
 
+def _state_order(entry_map):
+    """Per channel, the first state its declared entry reads (the states'
+    count where it reads none), or None: the order of the history rows of
+    shared entries, so that entries that are states are stored as the
+    states are (`ChannelHistory`'s ``row_key``)."""
+    if entry_map is None:
+        return None
+    nnz = np.diff(entry_map.indptr)
+    key = np.full(entry_map.shape[0], entry_map.shape[1], dtype=np.int64)
+    has = nnz > 0
+    key[has] = entry_map.indices[entry_map.indptr[:-1][has]]
+    return key
+
+
 def _continuous_problem(sys, timing, tau, neutral, z_pre, z_const, T, rtol,
                         fixed_step, breakpoints, max_breakpoints, ib,
                         kinks):
@@ -555,7 +571,8 @@ def _continuous_problem(sys, timing, tau, neutral, z_pre, z_const, T, rtol,
     tmax = timing.max_delay if timing is not None else (
         float(tau.max()) if nd else 0.0)
     hist = ChannelHistory(nd, 4, capacity=64, keep=tmax * (1 + 1e-9),
-                          shared=sys.shared_entries)
+                          shared=sys.shared_entries,
+                          row_key=_state_order(sys.entry_map))
     if nd:
         earliest = timing.earliest_reads() if timing is not None else \
             t0 - tau

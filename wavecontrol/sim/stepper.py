@@ -57,22 +57,28 @@ class LoopProblem:
 
 class KinkSteps:
     """The kink sub-steps of one integration: the splitter, the core's
-    rhs it re-integrates and the reads of its sub-steps."""
+    rhs it re-integrates, the reads of its sub-steps and, with a
+    `delayed_input_map`, the core's rhs of the sums M @ w
+    (`kinks.ReducedValues`, for stages read as those sums)."""
 
-    def __init__(self, splitter, core_rhs, read_sub):
+    def __init__(self, splitter, core_rhs, read_sub, reduced=None):
         self.splitter = splitter
         self.core_rhs = core_rhs
         self.read_sub = read_sub
+        self.reduced = reduced
 
-    def split(self, t, t_new, x, K, W, atol, rtol):
+    def split(self, t, t_new, x, K, W, atol, rtol, reduced=False):
         """The blocks with a kink inside (t, t_new) re-integrated from the
-        stages K (None: no stages, no split)."""
+        stages K (None: no stages, no split); `reduced`: W holds the sums
+        M @ w."""
         if K is None:
             return None
         tab = DormandPrince54
         return self.splitter.split(t, t_new, x, K, W, self.core_rhs,
                                    self.read_sub, A=tab.A, B=tab.B, C=tab.C,
-                                   E=tab.E, P=tab.P, atol=atol, rtol=rtol)
+                                   E=tab.E, P=tab.P, atol=atol, rtol=rtol,
+                                   with_values=self.reduced if reduced
+                                   else None)
 
 
 class Stepper:
@@ -170,7 +176,8 @@ class Stepper:
         split = None
         if self.kinks is not None and np.isfinite(x_new).all():
             # blocks with a kink inside the step: sub-steps at the kinks
-            split = self.kinks.split(t, t_new, x, K, att.W, p.atol, p.rtol)
+            split = self.kinks.split(t, t_new, x, K, att.W, p.atol, p.rtol,
+                                     att.reduced)
             if split is not None:
                 # a split is made only from the stages (K, W)
                 assert K is not None and att.W is not None
