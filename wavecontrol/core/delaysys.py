@@ -107,12 +107,12 @@ class DelaySystem(PythonControlHooks, ct.InputOutputSystem):
         values w only through the sums ``v = M @ w`` (M a sparse (nv,
         nchannels) matrix) and that ``rhs(t, x, u, v)`` computes it from
         them, e.g. the coupling of a network.  Where M holds each channel
-        once, in channel order row after row, `simulate`'s explicit steps
-        then read the sums v of their stages straight from the delay lines
+        once (in any order), `simulate`'s explicit steps then read the
+        sums v of their stages straight from the delay lines
         (`wavecontrol.sim.kernels.read_reduced`), without forming w, when
         the channel entries and outputs come from the states
-        (``entry_map``, ``state_output_map``); the declaration is checked at
-        t0 (at w and at a perturbed w).
+        (``entry_map``, ``state_output_map``); the declaration is checked
+        at t0 (at w and at a perturbed w).
     linear_core : bool, optional
         Declares that a core which is not a `control.StateSpace` (e.g. a
         vectorised `control.nlsys`) is affine in its states and inputs:

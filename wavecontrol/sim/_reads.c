@@ -499,7 +499,7 @@ static int setup(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
 
 /* The sums of V's columns u0 <= u < u1, whose channels c <= k < c + w
  * were read into buf (rows of w): each from `from` (0, or the part of the
- * column summed in an earlier batch), in channel order.  Inlined with m a
+ * column summed in an earlier batch), in stored order.  Inlined with m a
  * constant for dopri5's five rows. */
 static ALWAYS_INLINE void
 sum_columns(const args *A, const double *buf, int64_t c, Py_ssize_t w,
@@ -559,7 +559,7 @@ static int reduced_batch(args *A, double *buf, int64_t c, Py_ssize_t w,
 
 /* V[:, v] for the columns k0 <= v < k1 of a reduced read: the channels'
  * values read in batches of whole columns into a local buffer, then each
- * column's sum over its channels, from 0 and in channel order (a CSR
+ * column's sum over its channels, from 0 and in stored order (a CSR
  * product's order, so that V equals M @ W to the bit, W the plain read);
  * a column of more than RBUF channels in several batches. */
 static int reduced_loop(const args *A0)

@@ -150,7 +150,7 @@ class StepReads:
         """Read the stages as the sums ``M @ w`` where asked
         (``stages(c, reduced=True)``), in one compiled pass: whether that
         can be done (compiled stage reads of constant delays, M
-        channel-ordered; see `ChannelHistory.reduced_reader`)."""
+        holding each channel once; see `ChannelHistory.reduced_reader`)."""
         self._reduced_read = self.hist.reduced_reader(self.tau, M) \
             if self._direct and not self.neutral else None
         return self._reduced_read is not None

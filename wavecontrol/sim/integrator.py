@@ -150,8 +150,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
     delayed_input_map : (M, rhs), optional
         The derivative is ``rhs(t, x, u, M @ w)`` (declared by the system,
         checked at t0 at w and at a perturbed w): with the entries and
-        outputs from the states and M channel-ordered, the explicit steps
-        read the sums M @ w of their stages in one pass
+        outputs from the states and M holding each channel once, the
+        explicit steps read the sums M @ w of their stages in one pass
         (`StepReads.set_reduced`).
     method : {'auto', 'dopri5', 'radau5'}
         The integration method (see `METHODS`); 'auto' starts explicit and
