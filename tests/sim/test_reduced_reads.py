@@ -154,3 +154,31 @@ def test_networks_run_the_same_with_and_without_the_reduced_reads(
     np.testing.assert_array_equal(got.outputs, want.outputs)
     ref = net.simulate(T, x0, path="block", rtol=1e-10, atol=1e-12, **kw)
     assert np.abs(got.outputs - ref.outputs).max() < 2e-5
+
+
+def test_sub_step_values_recompute_the_rows_they_feed():
+    # ReducedValues: the derivative with some channels' values replaced
+    # equals the full rhs of w with those values (sums of the replaced
+    # rows in stored order); rows reading two blocks' channels do not fit
+    from wavecontrol.sim.kinks import ReducedValues, _rhs_with
+    sys, M = _triangle()
+    rng = np.random.default_rng(7)
+    w = rng.standard_normal(6)
+    x = rng.standard_normal(3)
+
+    def full(t, x_, w_):
+        return -x_ + M @ w_
+    red = ReducedValues(M, lambda t, x_, v: -x_ + v)
+    blocks = np.empty(6, dtype=int)                  # the receivers
+    blocks[M.indices] = np.repeat(np.arange(3), np.diff(M.indptr))
+    assert ReducedValues.fits(M, blocks)
+    assert not ReducedValues.fits(M, np.arange(6) % 2)
+    chans = np.flatnonzero(blocks != 1)
+    values = rng.standard_normal(chans.size)
+    states = np.array([0, 2])
+    v = M @ w
+    v0 = v.copy()
+    got = red(0.0, x, v, chans, values, states)
+    want = _rhs_with(full, 0.0, x, w.copy(), chans, values, states)
+    np.testing.assert_allclose(got, want, rtol=1e-15, atol=1e-15)
+    np.testing.assert_array_equal(v, v0)         # restored

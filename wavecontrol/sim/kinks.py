@@ -81,6 +81,7 @@ class ReducedValues:
         self.row_of[M.indices] = np.repeat(np.arange(M.shape[0]),
                                            np.diff(M.indptr))
         self._key = None
+        self._mark = self._pos = None
 
     @staticmethod
     def fits(M, channel_block) -> bool:
@@ -100,13 +101,21 @@ class ReducedValues:
         if self._key is not chans:
             import scipy.sparse as sp
             M = self.M
-            rows = np.unique(self.row_of[chans])
+            if self._mark is None:
+                # (made once: a row mask and a channel-position table,
+                # cleared after each use)
+                self._mark = np.zeros(M.shape[0], dtype=bool)
+                self._pos = np.full(M.shape[1], -1, dtype=np.int64)
+            mark, pos = self._mark, self._pos
+            mark[self.row_of[chans]] = True
+            rows = np.flatnonzero(mark)
+            mark[rows] = False
             counts = M.indptr[rows + 1] - M.indptr[rows]
             ks = np.repeat(M.indptr[rows] - np.cumsum(counts) + counts,
                            counts) + np.arange(counts.sum())
-            pos = np.full(M.shape[1], -1, dtype=np.int64)
             pos[chans] = np.arange(chans.size)
             cols = pos[M.indices[ks]]
+            pos[chans] = -1
             if np.any(cols < 0):        # (`fits` was checked: defensive)
                 raise RuntimeError("a row of the delayed_input_map reads "
                                    "channels of blocks not re-integrated")
