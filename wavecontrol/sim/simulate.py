@@ -570,7 +570,7 @@ def _continuous_problem(sys, timing, tau, neutral, z_pre, z_const, T, rtol,
                 "delay")
     tmax = timing.max_delay if timing is not None else (
         float(tau.max()) if nd else 0.0)
-    hist = ChannelHistory(nd, 4, capacity=64, keep=tmax * (1 + 1e-9),
+    hist = ChannelHistory(nd, 4, capacity=128, keep=tmax * (1 + 1e-9),
                           shared=sys.shared_entries,
                           row_key=_state_order(sys.entry_map))
     if nd:
