@@ -87,7 +87,12 @@ class DormandPrince54(Method):
         K, stages, B, K6, P = (self.K, self._stages, self.B, self._K6,
                                self.P)
         combine, dense = self.arith.combine, self.arith.dense
-        W = reads.stages(self.nodes)
+        # (the sums of a delayed_input_map read straight from the lines,
+        # unless the step reads inside itself)
+        red = None if reads.inside else p.reduced
+        if red is not None:
+            rhs_out = red
+        W = reads.stages(self.nodes, reduced=red is not None)
         nfev = 0
         change = 0.0
         piece = None
@@ -130,7 +135,8 @@ class DormandPrince54(Method):
             ev = self.arith.error(h, self.E, K, x, x_new, self._atol,
                                   self._rtol)
         return StepAttempt(x_new, k7, yz_new, Qh, ev, nfev,
-                           iteration=change, piece=piece, K=K, W=W)
+                           iteration=change, piece=piece, K=K, W=W,
+                           reduced=red is not None)
 
     @staticmethod
     def _failed(x_new, nfev, why):
