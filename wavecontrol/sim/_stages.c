@@ -4,7 +4,7 @@
  * combine(out, x, h, coeffs, K)
  *     out[j] = x[j] + h * sum_{s < ns} coeffs[s] K[s, j], ns = len(coeffs)
  * dense(Qh, h, P, K)
- *     Qh[j, c] = sum_s (h P[s, c]) K[s, j]
+ *     Qh[j, c] = sum_s (h P[s, c]) K[s, j]   (Qh (nx, 4) apart from K)
  * error(ev, h, E, K, x, x_new, atol, rtol)
  *     ev[j] = h sum_s E[s] K[s, j] / (atol + rtol max(|x[j]|, |x_new[j]|))
  * distance2(a, b)
