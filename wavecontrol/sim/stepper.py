@@ -184,8 +184,8 @@ class Stepper:
                 x_new[split.states] = split.x_end
                 K[6, split.states] = split.k_end
                 k_end = K[6].copy()
-                att.Qh = np.ascontiguousarray(                # (see dopri)
-                    ((h * DormandPrince54.P).T @ K).T)
+                # (the stages are dopri5's: its stage arithmetic)
+                att.Qh = self.method.arith.dense(h, DormandPrince54.P, K)
                 if p.need_out:
                     yz_new = p.out(t_new, x_new, p.u_of_t(t_new), att.W[4])
                     self.nfev += 1
