@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .stage_kernels import arithmetic
+
 __all__ = ["KinkSplitter", "ReducedValues", "check_blocks"]
 
 
@@ -310,6 +312,9 @@ class KinkSplitter:
         Cz_R = self.Cz[R]
         Xr = np.zeros((self.nx, 5))
         xf = x.copy()
+        # (dopri5's stage sums, compiled where built: no BLAS threads)
+        arith = arithmetic(S.size)
+        comb = arith.combine
         # each stage's reads with the sub-step's values of the blocks'
         # channels put in place for the core evaluation (`_rhs_with`)
         Ws = Wst if Wst.flags.writeable else Wst.copy()
@@ -339,8 +344,7 @@ class KinkSplitter:
             # the other states and channels keep the step's values (their
             # blocks' derivatives, computed along, are not used)
             for i in range(1, 7):
-                xi = xs + L * (A[i, :i] @ Kr[:i]) if i < 6 else \
-                    xs + L * (B @ Kr[:6])
+                xi = xs + L * comb(None, 1.0, A[i, :i] if i < 6 else B, Kr)
                 xf[states] = xi
                 row = min(i, 5) - 1
                 Kr[i] = with_values(t + C[min(i, 5)] * h, xf, Ws[row],
@@ -348,10 +352,10 @@ class KinkSplitter:
             nfev += 6
             x_end = xi
             scale = atol + rtol * np.maximum(np.abs(xs), np.abs(x_end))
-            np.maximum.at(errS, pS, np.abs(L * (E @ Kr)) / scale)
+            np.maximum.at(errS, pS, np.abs(L * comb(None, 1.0, E, Kr)) / scale)
             coefs = np.empty((pS.size, 5))
             coefs[:, 0] = xs
-            coefs[:, 1:] = (P.T @ Kr).T * L[:, None]     # (see dopri)
+            coefs[:, 1:] = arith.dense(1.0, P, Kr) * L[:, None]
             # (exact bounds: the rounds of a block tile [t, t_new])
             rounds.append((pS, ta, tb_b[own_s[pS]], coefs))
             xS[pS] = x_end

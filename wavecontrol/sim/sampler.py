@@ -50,7 +50,9 @@ def dense_states(x: np.ndarray, Qh: np.ndarray, theta) -> np.ndarray:
     pw[1] = th ** 2
     pw[2] = th ** 3
     pw[3] = th ** 4
-    return x[:, None] + Qh.dot(pw)
+    # (numpy's own loops, not BLAS: OpenBLAS's threads for a product of
+    # 10^5 states wait on the compiled reads' threads)
+    return x[:, None] + np.einsum("ij,jk->ik", Qh, pw)
 
 
 class OutputSampler:
