@@ -95,7 +95,7 @@ def memory_bandwidth(nbytes=1 << 30, repeat=3):
     return 2 * nbytes / best
 
 
-def bytes_per_step(n, nch, nnz_kw, nrows):
+def bytes_per_step(n, nch, nnz_kw, nrows, reduced=False):
     """Least bytes one accepted Dormand-Prince step of the vectorised
     consensus network moves (float64 values, int64 indices of the reads,
     int32 of the sparse matrices), as a dict by part.
@@ -103,10 +103,15 @@ def bytes_per_step(n, nch, nnz_kw, nrows):
     - reads: one read of the 5 stage rows per step; per channel its delay,
       its row number and its cursor (read), the next cursor (written), the
       coefficients of one piece (5 values) and the 5 values (written);
+      `reduced` (the sums Kw @ w read in one pass, `delayed_input_map`):
+      per channel its column in Kw (int32) instead of the 5 values, and
+      per node a row pointer (int32) and its 5 sums (written);
     - coupling: 6 core evaluations per step (5 stages and the end); each
       reads Kw (value and column of each entry, a row pointer per node), the
       channel values it multiplies and the states, and writes the
       derivative (the diagonal term reads the states and its diagonal);
+      `reduced`: each reads the node's sum, the states and the diagonal,
+      and writes the derivative;
     - stages: stage i (1..6) reads the i previous stages and x and writes
       its argument; the end state, the dense output (7 stages read, 4
       coefficients written) and the error estimate (7 stages and x, x_new
@@ -114,8 +119,13 @@ def bytes_per_step(n, nch, nnz_kw, nrows):
     - history: the step's piece (5 coefficients per stored row) written.
     """
     f = 8
-    reads = nch * (3 * 8 + 8 + 5 * f + 5 * f)
-    coupling = 6 * (nnz_kw * (f + 4) + n * 4 + nch * f + n * f * 3 + n * f)
+    if reduced:
+        reads = nch * (3 * 8 + 8 + 5 * f + 4) + n * (4 + 5 * f)
+        coupling = 6 * (n * f * 3 + n * f)
+    else:
+        reads = nch * (3 * 8 + 8 + 5 * f + 5 * f)
+        coupling = 6 * (nnz_kw * (f + 4) + n * 4 + nch * f + n * f * 3
+                        + n * f)
     stages = n * f * (sum(i + 2 for i in range(1, 7)) + (7 + 4) + (7 + 2 + 1))
     history = nrows * 5 * f
     return dict(reads=reads, coupling=coupling, stages=stages,
@@ -154,7 +164,11 @@ def one_case(kind, n, rtol, error_norm="max", save=None, ref=None):
     Kw = net._cache["vec_info"]["Kw"]
     nrows = int(np.unique(sys_.shared_entries).size) if getattr(
         sys_, "shared_entries", None) is not None else sys_.nchannels
-    parts = bytes_per_step(n, sys_.nchannels, Kw.nnz, nrows)
+    from wavecontrol.sim import kernels
+    dim = getattr(sys_, "delayed_input_map", None)
+    parts = bytes_per_step(n, sys_.nchannels, Kw.nnz, nrows,
+                           reduced=dim is not None and kernels.reads_each_once(
+                               dim[0], sys_.nchannels))
     attempts = taken.get("steps", 0) + taken.get("rejected", 0)
     rss_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     # (after the run, so that its 2 GB are not in the peak memory)
