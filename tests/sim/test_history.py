@@ -957,3 +957,27 @@ def test_compiled_reduced_read_rejects_bad_arrays():
     bad(12, -1, "column range")
     with pytest.raises(TypeError, match="21 or 23 arguments"):
         _reads.reduced(*good[:-1])
+
+
+def test_a_store_is_compacted_before_it_is_full():
+    # pieces of 0.05 with a window of 0.5: once those outside the window
+    # outnumber those inside, the store drops them (at 40 of 128 pieces),
+    # and reads inside the window are the pieces' own values
+    from wavecontrol.sim import history
+    rng = np.random.default_rng(2)
+    h = ChannelHistory(6, 4, capacity=128, keep=0.5)
+    coefs = []
+    for j in range(60):
+        coefs.append(rng.standard_normal((6, 5)))
+        h.append(0.05 * j, 0.05 * (j + 1), coefs[-1])
+        if j + 1 < 40:
+            assert h.shifted == 0
+    assert h.shifted > 0 and h._coef.shape[0] == 128
+    assert h._n <= history._COMPACT_FROM
+    s = np.array([2.52, 2.71, 2.999])
+    for k in (0, 5):
+        for v, sk in zip(h(s[:, None] - np.zeros(6))[:, k], s):
+            j = int(sk // 0.05)
+            th = sk / 0.05 - j
+            assert v == pytest.approx(np.polyval(coefs[j][k][::-1], th),
+                                      rel=1e-12, abs=1e-12)

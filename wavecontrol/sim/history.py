@@ -35,6 +35,13 @@ def first_mismatch(a: np.ndarray, b: np.ndarray) -> int | None:
     return int(bad[0]) if bad.size else None
 
 
+#: a store of at least this many pieces is compacted every
+#: `_COMPACT_EVERY` appends when more than half its pieces lie outside the
+#: window (`ChannelHistory.append`)
+_COMPACT_FROM = 32
+_COMPACT_EVERY = 8
+
+
 class ChannelHistory:
     """Piecewise-polynomial store of `nchannels` signals.
 
@@ -143,10 +150,15 @@ class ChannelHistory:
         n = self._n
         if n and t0 != self._tb[n]:
             raise RuntimeError("history pieces must be contiguous")
-        if n == self._coef.shape[0]:
+        if n == self._coef.shape[0] or (n >= _COMPACT_FROM and
+                                        n % _COMPACT_EVERY == 0 and
+                                        self._outside(t0) >= n // 2 + 8):
             # the window behind the new piece's start: values at times in
             # [t0, t1] (the outputs inside the step) are read at or after
-            # t0 - keep
+            # t0 - keep.  Also before the store is full, once the pieces
+            # outside the window outnumber those inside: the store then
+            # touches about twice the window's memory, not its capacity
+            # (fresh memory costs 10-20 times a write to memory in use)
             self._make_room(t0)
             n = self._n
         if n == 0:
@@ -243,12 +255,17 @@ class ChannelHistory:
         """Number of sub-pieces stored."""
         return self._ns
 
-    def _make_room(self, t_now: float) -> None:
+    def _outside(self, t_now: float) -> int:
+        """Pieces ending before the window behind t_now (they can go; at
+        least one stays)."""
         n = self._n
-        # Pieces ending before the window can go (keep at least one).
         old = int(np.searchsorted(self._tb[1:n + 1], t_now - self.keep,
                                   side="left"))
-        old = min(old, n - 1)
+        return min(old, n - 1)
+
+    def _make_room(self, t_now: float) -> None:
+        n = self._n
+        old = self._outside(t_now)
         if old >= n // 4:
             self._keep_window(old, self._tb, self._coef, self._sptr,
                               self._sfirst)
