@@ -598,8 +598,9 @@ static int reduced_loop(const args *A0)
 }
 
 /* body(A) over A's range k0 <= k < k1, or (22 arguments of read(), 23 of
- * reduced(): a shared counter and a chunk) over the chunks of it this caller takes from the counter,
- * without the GIL; 0, or -1 with the error set.  B released. */
+ * reduced(): a shared counter and a chunk) over the chunks of it this
+ * caller takes from the counter, without the GIL; 0, or -1 with the error
+ * set.  B released. */
 static int run(PyObject *const *argv, Py_ssize_t nargs, bufs *B, args *A,
                int (*body)(const args *))
 {

@@ -96,7 +96,8 @@ def integrate(rhs_out, out, nx, ny, delays, hist: ChannelHistory, u_of_t,
               neutral=True, track_jumps=False, error_norm="max",
               timing=None,
               entry_map=None, state_output_map=None, state_blocks=None,
-              delayed_input_map=None, method="auto", jacobian=None, linear_jacobian=None,
+              delayed_input_map=None, method="auto", jacobian=None,
+              linear_jacobian=None,
               progress=False, monitor=None, input_jumps=(),
               find_jumps=False, jump_arrivals=None):
     """Integrate the LFT from timepts[0] to timepts[-1].
