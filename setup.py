@@ -17,6 +17,8 @@ flags = [] if sys.platform == "win32" else ["-ffp-contract=off"]
 
 setup(ext_modules=[
     Extension("wavecontrol.sim._reads", ["wavecontrol/sim/_reads.c"],
+              depends=["wavecontrol/sim/_buffers.h"],
               extra_compile_args=flags, optional=True),
     Extension("wavecontrol.sim._stages", ["wavecontrol/sim/_stages.c"],
+              depends=["wavecontrol/sim/_buffers.h"],
               extra_compile_args=flags, optional=True)])

@@ -263,7 +263,7 @@ def test_wrong_types_are_refused():
         m.combine(out, x, 0.1, c)
     with pytest.raises(TypeError, match="h must be a real number"):
         m.combine(out, x, "h", c, K)
-    with pytest.raises(TypeError, match="x must be a 1-d float64 array"):
+    with pytest.raises(TypeError, match="x must be a 1-d array of float64"):
         m.combine(out, x.astype(np.float32), 0.1, c, K)
     with pytest.raises(TypeError, match="out must be a C-contiguous "
                        "writable float64 array"):
@@ -273,9 +273,9 @@ def test_wrong_types_are_refused():
     with pytest.raises(TypeError, match="out must be a C-contiguous "
                        "writable"):
         m.combine(ro, x, 0.1, c, K)
-    with pytest.raises(TypeError, match="K must be a 2-d float64 array"):
+    with pytest.raises(TypeError, match="K must be a 2-d array of float64"):
         m.combine(out, x, 0.1, c, K.ravel())
-    with pytest.raises(TypeError, match="K must be a 2-d float64 array"):
+    with pytest.raises(TypeError, match="K must be a 2-d array of float64"):
         m.combine(out, x, 0.1, c, K.astype(np.int64))
     with pytest.raises(TypeError, match="Qh must be a C-contiguous"):
         m.dense(np.empty((8, 4))[::2], 0.1, DP.P, K)
@@ -312,7 +312,7 @@ def test_wrong_shapes_are_refused():
     tol = np.array([1e-9])
     with pytest.raises(ValueError, match="x and x_new must have 4 states"):
         m.error(out, 0.1, DP.E, K, x, x[:2], tol, tol)
-    with pytest.raises(TypeError, match="atol must be a 1-d float64 array"):
+    with pytest.raises(TypeError, match="atol must be a 1-d array of float64"):
         m.error(out, 0.1, DP.E, K, x, x, np.ones((1, 1)), tol)
     with pytest.raises(ValueError, match="E is empty"):
         m.error(out, 0.1, DP.E[:0], K, x, x, tol, tol)
@@ -330,7 +330,7 @@ def test_wrong_shapes_are_refused():
 @needs_compiled
 def test_the_wrappers_pass_the_errors_on():
     cs = CompiledStages()
-    with pytest.raises(TypeError, match="x must be a 1-d float64 array"):
+    with pytest.raises(TypeError, match="x must be a 1-d array of float64"):
         cs.combine(np.zeros(4, dtype=int), 0.1, DP.B, np.zeros((7, 4)))
     with pytest.raises(ValueError, match="K must be"):
         cs.dense(0.1, DP.P, np.zeros((6, 4)))

@@ -20,55 +20,7 @@
 #include <intrin.h>
 #endif
 
-#define NB 20                       /* buffers of read() and reduced() */
-
-typedef struct {
-    Py_buffer v[NB];
-    int n;
-    const char *fn;                 /* the function, for error messages */
-} bufs;
-
-static void release(bufs *b)
-{
-    for (int j = 0; j < b->n; j++)
-        PyBuffer_Release(&b->v[j]);
-    b->n = 0;
-}
-
-/* a C-contiguous buffer of `ndim` dimensions, writable if asked, of
- * 8-byte items ('d': float64, 'q': int64) or 4-byte ones ('i': int32) */
-static int take(bufs *b, PyObject *obj, const char *name, char kind,
-                int ndim, int writable)
-{
-    Py_buffer *v = &b->v[b->n];
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT |
-                (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, v, flags) < 0) {
-        PyErr_Format(PyExc_TypeError,
-                     "%s: %s must be a C-contiguous%s array", b->fn, name,
-                     writable ? " writable" : "");
-        return -1;
-    }
-    b->n++;
-    const char *f = v->format ? v->format : "B";
-    if (f[0] == '<' || f[0] == '=' || f[0] == '@')
-        f++;
-    int ok;
-    if (kind == 'd')
-        ok = v->itemsize == 8 && f[0] == 'd';
-    else if (kind == 'i')
-        ok = v->itemsize == 4 && (f[0] == 'i' || f[0] == 'l');
-    else
-        ok = v->itemsize == 8 && (f[0] == 'l' || f[0] == 'q');
-    if (!ok || f[1] != '\0' || v->ndim != ndim) {
-        PyErr_Format(PyExc_TypeError,
-                     "%s: %s must be a %d-d array of %s", b->fn, name, ndim,
-                     kind == 'd' ? "float64" : kind == 'i' ? "int32"
-                                                           : "int64");
-        return -1;
-    }
-    return 0;
-}
+#include "_buffers.h"
 
 /* a whole number (int, numpy integer) into *v; -1 with TypeError if not */
 static int as_index(PyObject *obj, const char *name, Py_ssize_t *v)

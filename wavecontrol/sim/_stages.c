@@ -27,48 +27,20 @@
 #include <Python.h>
 #include <math.h>
 
-#define NB 8                        /* buffers of one call */
 #define MAXS 16                     /* stages of dense() */
 #define BLOCK 512                   /* states summed at a time (sums) */
 #define NC 4                        /* columns of the dense output */
 
-typedef struct {
-    Py_buffer v[NB];
-    int n;
-    const char *fn;                 /* the function, for error messages */
-} bufs;
-
-static void release(bufs *b)
-{
-    for (int j = 0; j < b->n; j++)
-        PyBuffer_Release(&b->v[j]);
-    b->n = 0;
-}
+#include "_buffers.h"
 
 /* a C-contiguous float64 buffer of `ndim` dimensions, writable if asked,
  * into *out; -1 with TypeError if obj is not one */
-static int take(bufs *b, PyObject *obj, const char *name, int ndim,
-                int writable, Py_buffer **out)
+static int take_d(bufs *b, PyObject *obj, const char *name, int ndim,
+                  int writable, Py_buffer **out)
 {
-    Py_buffer *v = &b->v[b->n];
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT |
-                (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, v, flags) < 0) {
-        PyErr_Format(PyExc_TypeError,
-                     "%s: %s must be a C-contiguous%s float64 array", b->fn,
-                     name, writable ? " writable" : "");
+    if (take(b, obj, name, 'd', ndim, writable))
         return -1;
-    }
-    b->n++;
-    const char *f = v->format ? v->format : "B";
-    if (f[0] == '<' || f[0] == '=' || f[0] == '@')
-        f++;
-    if (v->itemsize != 8 || f[0] != 'd' || f[1] != '\0' || v->ndim != ndim) {
-        PyErr_Format(PyExc_TypeError, "%s: %s must be a %d-d float64 array",
-                     b->fn, name, ndim);
-        return -1;
-    }
-    *out = v;
+    *out = &b->v[b->n - 1];
     return 0;
 }
 
@@ -129,10 +101,10 @@ static PyObject *stages_combine(PyObject *self, PyObject *const *argv,
     Py_buffer *vo, *vx = NULL, *vc, *vk;
     double h;
     if (number(argv[2], "combine", &h) ||
-        take(&B, argv[0], "out", 1, 1, &vo) ||
-        (argv[1] != Py_None && take(&B, argv[1], "x", 1, 0, &vx)) ||
-        take(&B, argv[3], "coeffs", 1, 0, &vc) ||
-        take(&B, argv[4], "K", 2, 0, &vk))
+        take_d(&B, argv[0], "out", 1, 1, &vo) ||
+        (argv[1] != Py_None && take_d(&B, argv[1], "x", 1, 0, &vx)) ||
+        take_d(&B, argv[3], "coeffs", 1, 0, &vc) ||
+        take_d(&B, argv[4], "K", 2, 0, &vk))
         goto fail;
     const Py_ssize_t nx = vo->shape[0], ns = vc->shape[0];
     if (vx && vx->shape[0] != nx) {
@@ -181,9 +153,9 @@ static PyObject *stages_dense(PyObject *self, PyObject *const *argv,
     Py_buffer *vq, *vp, *vk;
     double h;
     if (number(argv[1], "dense", &h) ||
-        take(&B, argv[0], "Qh", 2, 1, &vq) ||
-        take(&B, argv[2], "P", 2, 0, &vp) ||
-        take(&B, argv[3], "K", 2, 0, &vk))
+        take_d(&B, argv[0], "Qh", 2, 1, &vq) ||
+        take_d(&B, argv[2], "P", 2, 0, &vp) ||
+        take_d(&B, argv[3], "K", 2, 0, &vk))
         goto fail;
     const Py_ssize_t nx = vq->shape[0], ns = vp->shape[0];
     if (vq->shape[1] != NC || vp->shape[1] != NC || ns < 1 || ns > MAXS) {
@@ -254,13 +226,13 @@ static PyObject *stages_error(PyObject *self, PyObject *const *argv,
     Py_buffer *ve, *vc, *vk, *vx, *vn, *va, *vr;
     double h;
     if (number(argv[1], "error", &h) ||
-        take(&B, argv[0], "ev", 1, 1, &ve) ||
-        take(&B, argv[2], "E", 1, 0, &vc) ||
-        take(&B, argv[3], "K", 2, 0, &vk) ||
-        take(&B, argv[4], "x", 1, 0, &vx) ||
-        take(&B, argv[5], "x_new", 1, 0, &vn) ||
-        take(&B, argv[6], "atol", 1, 0, &va) ||
-        take(&B, argv[7], "rtol", 1, 0, &vr))
+        take_d(&B, argv[0], "ev", 1, 1, &ve) ||
+        take_d(&B, argv[2], "E", 1, 0, &vc) ||
+        take_d(&B, argv[3], "K", 2, 0, &vk) ||
+        take_d(&B, argv[4], "x", 1, 0, &vx) ||
+        take_d(&B, argv[5], "x_new", 1, 0, &vn) ||
+        take_d(&B, argv[6], "atol", 1, 0, &va) ||
+        take_d(&B, argv[7], "rtol", 1, 0, &vr))
         goto fail;
     const Py_ssize_t nx = ve->shape[0], ns = vc->shape[0];
     Py_ssize_t da, dr;
@@ -310,7 +282,7 @@ static PyObject *stages_distance2(PyObject *self, PyObject *const *argv,
         return NULL;
     bufs B = {.n = 0, .fn = "distance2"};
     Py_buffer *va, *vb;
-    if (take(&B, argv[0], "a", 1, 0, &va) || take(&B, argv[1], "b", 1, 0, &vb))
+    if (take_d(&B, argv[0], "a", 1, 0, &va) || take_d(&B, argv[1], "b", 1, 0, &vb))
         goto fail;
     const Py_ssize_t n = va->shape[0];
     if (vb->shape[0] != n) {
