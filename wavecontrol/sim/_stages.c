@@ -282,7 +282,8 @@ static PyObject *stages_distance2(PyObject *self, PyObject *const *argv,
         return NULL;
     bufs B = {.n = 0, .fn = "distance2"};
     Py_buffer *va, *vb;
-    if (take_d(&B, argv[0], "a", 1, 0, &va) || take_d(&B, argv[1], "b", 1, 0, &vb))
+    if (take_d(&B, argv[0], "a", 1, 0, &va) ||
+        take_d(&B, argv[1], "b", 1, 0, &vb))
         goto fail;
     const Py_ssize_t n = va->shape[0];
     if (vb->shape[0] != n) {

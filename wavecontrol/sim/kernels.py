@@ -24,6 +24,7 @@ one read, so nothing is left running across a fork).
 from __future__ import annotations
 
 import _thread
+import importlib
 import os
 import warnings
 
@@ -104,16 +105,24 @@ def warn_if_missing(nchannels: int) -> None:
             f"warning.", CompiledReadsMissing, stacklevel=3)
 
 
+def load_extension(name: str):
+    """``(module, why)``: the compiled extension ``wavecontrol.sim.<name>``
+    and None, or None and why it cannot be used (None when switched off on
+    purpose by the environment variable ``WAVECONTROL_NO_COMPILED``)."""
+    if os.environ.get("WAVECONTROL_NO_COMPILED"):
+        return None, None
+    try:
+        return importlib.import_module(f"{__package__}.{name}"), None
+    except ImportError as exc:
+        return None, str(exc)
+
+
 def _load():
     if _state["loaded"]:
         return
     _state["loaded"] = True
-    if os.environ.get("WAVECONTROL_NO_COMPILED"):
-        return
-    try:
-        from . import _reads
-    except ImportError as exc:
-        _state["why"] = str(exc)
+    _reads, _state["why"] = load_extension("_reads")
+    if _reads is None:
         return
     _state["read"] = _reads.read
     _state["advance"] = _reads.advance

@@ -28,9 +28,9 @@ extension, another caller, and no threads of their own.
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
+
+from .kernels import load_extension
 
 __all__ = ["MIN_STATES", "CompiledStages", "NumpyStages", "arithmetic",
            "available"]
@@ -51,14 +51,7 @@ def _load():
     if _state["loaded"]:
         return
     _state["loaded"] = True
-    if os.environ.get("WAVECONTROL_NO_COMPILED"):
-        return
-    try:
-        from . import _stages
-    except ImportError as exc:
-        _state["why"] = str(exc)
-        return
-    _state["module"] = _stages
+    _state["module"], _state["why"] = load_extension("_stages")
 
 
 def available() -> bool:
