@@ -981,3 +981,45 @@ def test_a_store_is_compacted_before_it_is_full():
             th = sk / 0.05 - j
             assert v == pytest.approx(np.polyval(coefs[j][k][::-1], th),
                                       rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_piece_of_states_is_stored_as_numpy_would(compiled, monkeypatch):
+    # store_piece: the states in column 0, their dense output after them,
+    # the same values compiled and in numpy (and for non-contiguous
+    # arrays, which go to numpy)
+    if compiled and not kernels.available():
+        pytest.skip("compiled reads not built")
+    if not compiled:
+        kernels._load()
+        monkeypatch.setitem(kernels._state, "store", None)
+    rng = np.random.default_rng(8)
+    x, Q = rng.standard_normal(7), rng.standard_normal((7, 4))
+    slab = np.full((7, 5), np.nan)
+    kernels.store_piece(slab, x, Q)
+    np.testing.assert_array_equal(slab, np.column_stack([x, Q]))
+    slab[:] = np.nan
+    kernels.store_piece(slab, x[::-1], Q[::-1])
+    np.testing.assert_array_equal(slab, np.column_stack([x, Q])[::-1])
+    h = ChannelHistory(14, 4, shared=np.repeat(np.arange(7) * 2, 2))
+    h.append(0.0, 1.0, (x, Q))
+    np.testing.assert_allclose(h(np.full((1, 14), 0.5))[0],
+                               np.repeat(x + Q @ 0.5 ** np.arange(1, 5), 2),
+                               rtol=1e-14)
+
+
+@needs_jit
+def test_compiled_store_rejects_bad_arrays():
+    from wavecontrol.sim import _reads
+    x, Q, slab = np.zeros(3), np.zeros((3, 4)), np.zeros((3, 5))
+    with pytest.raises(TypeError, match="3 arguments expected"):
+        _reads.store(slab, x)
+    with pytest.raises(ValueError, match=r"slab must be \(rows, 5\)"):
+        _reads.store(np.zeros((3, 4)), x, Q)
+    with pytest.raises(ValueError, match=r"Q \(rows, 4\)"):
+        _reads.store(slab, x, np.zeros((2, 4)))
+    with pytest.raises(TypeError, match="slab must be a C-contiguous "
+                                        "writable float64 array"):
+        _reads.store(np.zeros((5, 3)).T, x, Q)
+    with pytest.raises(TypeError, match="x must be a 1-d array of float64"):
+        _reads.store(slab, x.astype(np.int64), Q)

@@ -767,12 +767,62 @@ static PyObject *reads_coupling(PyObject *self, PyObject *const *argv,
     Py_RETURN_NONE;
 }
 
+/* store(slab, x, Q): slab[i, 0] = x[i], slab[i, 1:5] = Q[i, :] for the
+ * rows i of a history piece (slab (nrows, 5), x (nrows,), Q (nrows, 4)):
+ * the piece of a step whose entries are its states, written in one pass
+ * (numpy's two strided assignments take 4-5 times as long for 10^5
+ * rows). */
+static PyObject *reads_store(PyObject *self, PyObject *const *argv,
+                             Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 3) {
+        PyErr_Format(PyExc_TypeError,
+                     "store: 3 arguments expected, got %zd", nargs);
+        return NULL;
+    }
+    bufs B = {.n = 0, .fn = "store"};
+    if (take(&B, argv[0], "slab", 'd', 2, 1) ||
+        take(&B, argv[1], "x", 'd', 1, 0) ||
+        take(&B, argv[2], "Q", 'd', 2, 0)) {
+        release(&B);
+        return NULL;
+    }
+    const Py_ssize_t n = B.v[0].shape[0];
+    if (B.v[0].shape[1] != 5 || B.v[1].shape[0] != n ||
+        B.v[2].shape[0] != n || B.v[2].shape[1] != 4) {
+        PyErr_SetString(PyExc_ValueError,
+                        "store: slab must be (rows, 5), x (rows,) and Q "
+                        "(rows, 4)");
+        release(&B);
+        return NULL;
+    }
+    double *o = B.v[0].buf;
+    const double *x = B.v[1].buf, *q = B.v[2].buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < n; i++) {
+        double *r = o + 5 * i;
+        const double *qi = q + 4 * i;
+        r[0] = x[i];
+        r[1] = qi[0];
+        r[2] = qi[1];
+        r[3] = qi[2];
+        r[4] = qi[3];
+    }
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"read", (PyCFunction)(void (*)(void))reads_read, METH_FASTCALL,
      "Delayed values of channels k0 <= k < k1 (see kernels.read_rows)."},
     {"reduced", (PyCFunction)(void (*)(void))reads_reduced, METH_FASTCALL,
      "Sums of delayed values over the channels of each column of V (see "
      "kernels.read_reduced)."},
+    {"store", (PyCFunction)(void (*)(void))reads_store, METH_FASTCALL,
+     "A history piece from the states and their dense output (see "
+     "kernels.store_piece)."},
     {"advance", (PyCFunction)(void (*)(void))reads_advance, METH_FASTCALL,
      "Cursors moved forward to the pieces holding t_now - tau."},
     {"coupling", (PyCFunction)(void (*)(void))reads_coupling, METH_FASTCALL,

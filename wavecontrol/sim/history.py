@@ -165,8 +165,7 @@ class ChannelHistory:
             self._tb[0] = t0
         self._tb[n + 1] = t1
         if isinstance(coef, tuple):
-            self._coef[n, :, 0] = coef[0]
-            self._coef[n, :, 1:] = coef[1]
+            kernels.store_piece(self._coef[n], coef[0], coef[1])
         elif self.representatives is None or coef.shape[0] == self.nrows:
             self._coef[n] = coef
         else:
@@ -197,8 +196,7 @@ class ChannelHistory:
         `representatives`, as `append` stores them) with `coef`."""
         n = self._n
         if isinstance(coef, tuple):
-            self._coef[n - 1, :, 0] = coef[0]
-            self._coef[n - 1, :, 1:] = coef[1]
+            kernels.store_piece(self._coef[n - 1], coef[0], coef[1])
         elif self.representatives is None or coef.shape[0] == self.nrows:
             self._coef[n - 1] = coef
         else:

@@ -34,7 +34,8 @@ __all__ = ["MIN_CHANNELS", "MIN_CHANNELS_THREADED", "WARN_CHANNELS",
            "compiled_read",
            "CompiledReadsMissing", "available", "warn_if_missing",
            "read_rows", "read_reduced", "advance", "coupling",
-           "unit_values", "reads_each_once"]
+           "unit_values", "reads_each_once", "store_piece",
+           "load_extension"]
 
 #: channels from which `ChannelHistory` uses the compiled reads (every
 #: history; the tests raise it to reach the numpy reads)
@@ -76,7 +77,7 @@ def _nthreads() -> int:
 
 
 _state = {"loaded": False, "read": None, "advance": None, "coupling": None,
-          "reduced": None, "why": None, "warned": False}
+          "reduced": None, "store": None, "why": None, "warned": False}
 
 #: channels from which a history read in numpy because the extension is
 #: missing (not switched off) warns, once per process
@@ -128,6 +129,7 @@ def _load():
     _state["advance"] = _reads.advance
     _state["coupling"] = _reads.coupling
     _state["reduced"] = _reads.reduced
+    _state["store"] = _reads.store
 
 
 def available() -> bool:
@@ -204,6 +206,21 @@ def read_reduced(tb, n, coef, rows, tau, rows_t, shifts, cur, M, V, sub,
         return
     counter = np.zeros(1, dtype=np.int64)
     _in_threads(fn, args + (counter, max(64, nv // (8 * nt))), nt)
+
+
+def store_piece(slab, x, Q) -> None:
+    """``slab[:, 0] = x; slab[:, 1:] = Q`` (a history piece (nrows, 5)
+    from the states x and their dense output Q (nrows, 4)), in one
+    compiled pass where the extension is built, else in numpy; the same
+    values either way."""
+    _load()
+    fn = _state["store"]
+    if fn is None or not (x.flags.c_contiguous and Q.flags.c_contiguous
+                          and slab.flags.c_contiguous):
+        slab[:, 0] = x
+        slab[:, 1:] = Q
+        return
+    fn(slab, x, Q)
 
 
 def reads_each_once(M, nchannels) -> bool:
