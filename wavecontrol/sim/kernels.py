@@ -19,6 +19,12 @@ microseconds, 10-30 times less than the numpy read of the same rows, at
 any size).  Reads of very many channels are shared between threads on
 disjoint channel ranges (the loop releases the GIL; the threads live for
 one read, so nothing is left running across a fork).
+
+The same loop reads the sums ``M @ w`` of a sparse map that holds each
+channel once (`read_reduced`: a system's ``delayed_input_map``) without
+forming w; the module also holds the network coupling's product
+(`coupling`), the store of a piece of state entries (`store_piece`) and
+the loader of the optional extensions (`load_extension`).
 """
 
 from __future__ import annotations
