@@ -121,6 +121,16 @@ def test_the_declaration_is_read_only_and_carried_by_with_delays():
     sys, M = _triangle()
     Md, rhs = sys.delayed_input_map
     assert sp.issparse(Md) and (Md != M).nnz == 0
+    # int64 indices are taken as int32 (the compiled reads' form); the
+    # user's matrix is not changed
+    wide = M.copy()
+    wide.indices = wide.indices.astype(np.int64)
+    wide.indptr = wide.indptr.astype(np.int64)
+    got = DelaySystem(sys.core, sys.delays, delayed_input_map=(
+        wide, rhs)).delayed_input_map[0]
+    assert got.indices.dtype == np.int32 and (got != M).nnz == 0
+    assert wide.indices.dtype == np.int64
+    assert kernels.reads_each_once(got, 6) == kernels.available()
     assert sys.with_delays(sys.delays * 2).delayed_input_map is \
         sys.delayed_input_map
     assert _triangle(declare=False)[0].delayed_input_map is None

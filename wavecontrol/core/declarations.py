@@ -163,4 +163,9 @@ def _check_input_map(pair, nd):
     if not np.all(np.isfinite(M.data)):
         raise ValueError("delayed_input_map: M has entries that are not "
                          "finite")
+    if M.indices.dtype != np.int32 and max(M.nnz, *M.shape) < 2 ** 31:
+        # (the compiled reads of the sums take int32 indices)
+        M = M.copy()
+        M.indices = M.indices.astype(np.int32)
+        M.indptr = M.indptr.astype(np.int32)
     return M, rhs
