@@ -33,6 +33,7 @@ import _thread
 import importlib
 import os
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -82,8 +83,9 @@ def _nthreads() -> int:
     return min(cores, 4)
 
 
-_state = {"loaded": False, "read": None, "advance": None, "coupling": None,
-          "reduced": None, "store": None, "why": None, "warned": False}
+_state: dict[str, Any] = {
+    "loaded": False, "read": None, "advance": None, "coupling": None,
+    "reduced": None, "store": None, "why": None, "warned": False}
 
 #: channels from which a history read in numpy because the extension is
 #: missing (not switched off) warns, once per process
