@@ -181,8 +181,8 @@ def test_sub_step_values_recompute_the_rows_they_feed():
     red = ReducedValues(M, lambda t, x_, v: -x_ + v)
     blocks = np.empty(6, dtype=int)                  # the receivers
     blocks[M.indices] = np.repeat(np.arange(3), np.diff(M.indptr))
-    assert ReducedValues.fits(M, blocks)
-    assert not ReducedValues.fits(M, np.arange(6) % 2)
+    assert red.fits(blocks)
+    assert not red.fits(np.arange(6) % 2)
     chans = np.flatnonzero(blocks != 1)
     values = rng.standard_normal(chans.size)
     states = np.array([0, 2])
@@ -192,3 +192,8 @@ def test_sub_step_values_recompute_the_rows_they_feed():
     want = _rhs_with(full, 0.0, x, w.copy(), chans, values, states)
     np.testing.assert_allclose(got, want, rtol=1e-15, atol=1e-15)
     np.testing.assert_array_equal(v, v0)         # restored
+    # a round whose channels leave out some of a fed row's channels
+    # (what `fits` rules out) is refused, and v is left as it was
+    with pytest.raises(RuntimeError, match="blocks not re-integrated"):
+        red(0.0, x, v, chans[1:], values[1:], states)
+    np.testing.assert_array_equal(v, v0)

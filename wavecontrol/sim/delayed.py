@@ -259,26 +259,21 @@ class StepReads:
         (c.size, nv)."""
         t, h = self.t, self.h
         self._reduced = reduced
-        if reduced:
-            self._nodes = c
-            if c is not self._shift_nodes:
-                self._shift_nodes, self._shift_base = c, (0.5 - c) * 1e-9
-            W = self._reduced_read(t + c * h,
-                                   self._shift_base * max(h, 1e-300),
-                                   self.cursor_now(), self.cur_next)
-        elif self.neutral:
+        if self.neutral:
             cc = np.concatenate([c, CHECK_NODES])
             W = self.lookup(t + cc * h, cc, h, rows_sorted=False,
                             nxt=self.cur_next)
             self.W_check = W[c.size:]
             W = W[:c.size]
         elif self._direct:
-            # (lookup's compiled read of sorted rows, without its checks)
+            # (lookup's compiled read of sorted rows, without its checks;
+            # or of their sums, which `set_reduced` makes only here)
             self._nodes = c
             if c is not self._shift_nodes:
                 self._shift_nodes, self._shift_base = c, (0.5 - c) * 1e-9
-            W = self._read(t + c * h, self._shift_base * max(h, 1e-300),
-                           self.cursor_now(), self.cur_next)
+            read = self._reduced_read if reduced else self._read
+            W = read(t + c * h, self._shift_base * max(h, 1e-300),
+                     self.cursor_now(), self.cur_next)
         else:
             self._nodes = c
             W = self.lookup(t + c * h, c, h, rows_sorted=True,

@@ -432,14 +432,14 @@ def _reduced_inputs(declared, reads, rhs_out, u_of_t, t0, t0_right, x, w,
                 f"and rhs gives "
                 f"{got[k] if got.shape == fi.shape else got.shape}: the "
                 f"core must depend on w only through M @ w")
-    if need_out or (state_blocks is not None and not ReducedValues.fits(
-            M, state_blocks[1])) or not reads.set_reduced(M):
+    sub_steps = ReducedValues(M, lambda t, x_, v: rhs(t, x_, u_of_t(t), v))
+    if need_out or (state_blocks is not None and not sub_steps.fits(
+            state_blocks[1])) or not reads.set_reduced(M):
         return None
 
     def stage_rhs(t, x_, u, v, want_out=False):
         return rhs(t, x_, u, v), None
-    return stage_rhs, ReducedValues(M, lambda t, x_, v: rhs(
-        t, x_, u_of_t(t), v))
+    return stage_rhs, sub_steps
 
 
 def _kink_steps(state_blocks, Cz, entry_map, timing, hist, reads, rhs_out,

@@ -79,23 +79,23 @@ class ReducedValues:
 
     def __init__(self, M, rhs):
         self.M, self.rhs = M, rhs
+        # the row of each stored entry, and of each channel
+        self._entry_row = np.repeat(np.arange(M.shape[0]), np.diff(M.indptr))
         self.row_of = np.empty(M.shape[1], dtype=np.int64)
-        self.row_of[M.indices] = np.repeat(np.arange(M.shape[0]),
-                                           np.diff(M.indptr))
+        self.row_of[M.indices] = self._entry_row
         self._key = None
         self._mark = self._pos = None
 
-    @staticmethod
-    def fits(M, channel_block) -> bool:
+    def fits(self, channel_block) -> bool:
         """Whether each row of M reads the channels of one block."""
-        cb = np.asarray(channel_block, dtype=np.int64)
+        M = self.M
         if not M.nnz:
             return True
-        row_of = np.repeat(np.arange(M.shape[0]), np.diff(M.indptr))
+        cb = np.asarray(channel_block, dtype=np.int64)[M.indices]
         lo = np.full(M.shape[0], np.iinfo(np.int64).max)
         hi = np.full(M.shape[0], -1)
-        np.minimum.at(lo, row_of, cb[M.indices])
-        np.maximum.at(hi, row_of, cb[M.indices])
+        np.minimum.at(lo, self._entry_row, cb)
+        np.maximum.at(hi, self._entry_row, cb)
         return bool(np.all((hi < 0) | (lo == hi)))
 
     def _rows(self, chans):
